@@ -1,0 +1,210 @@
+//! The common record of what the rotor did: one [`Sample`] type that every
+//! engine emits, and the [`Sink`] interface that consumes samples as they are
+//! produced (memory stays flat however long the run).
+
+use crate::contact::ContactState;
+use serde::Serialize;
+
+/// One sample of the rotor's motion, in the shell frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Sample {
+    /// Time \[s\].
+    pub t: f64,
+    /// Rotor centre \[m\].
+    pub x: f64,
+    /// Rotor centre \[m\].
+    pub y: f64,
+    /// Radial position of the rotor centre \[m\].
+    pub rho: f64,
+    /// Radial velocity \[m/s\].
+    pub rho_dot: f64,
+    /// Whirl (orbit) angle of the rotor centre, unwrapped \[rad\] (`theta + phi`).
+    pub whirl: f64,
+    /// Whirl rate \[rad/s\].
+    pub whirl_rate: f64,
+    /// Stator (top disc, drive) angle \[rad\].
+    pub theta: f64,
+    /// Stator rate \[rad/s\].
+    pub theta_dot: f64,
+    /// Bending angle: whirl angle minus stator angle \[rad\].
+    pub phi: f64,
+    /// Bending rate \[rad/s\].
+    pub phi_dot: f64,
+    /// Rotor (bottom disc) spin angle \[rad\].
+    pub alpha: f64,
+    /// Rotor spin rate \[rad/s\].
+    pub alpha_dot: f64,
+    /// Rotor tilt \[rad\] (0 for models without tilt).
+    pub psi: f64,
+    /// Tilt rate \[rad/s\].
+    pub psi_dot: f64,
+    /// Normal contact force, pushing the rotor towards the centre \[N\].
+    pub f_n: f64,
+    /// Tangential (friction) force on the rotor along the slip direction \[N\].
+    pub f_t: f64,
+    /// Slip velocity of the rotor's contact point \[m/s\].
+    pub v_rel: f64,
+    /// Contact state.
+    pub state: ContactState,
+    /// Torque the drive applies to the stator (or the rotor, per model) \[N m\].
+    pub drive_torque: f64,
+    /// Mechanical energy `T + U + U_contact` \[J\].
+    pub energy: f64,
+}
+
+impl Sample {
+    /// Twist of the rod `alpha - theta` \[rad\].
+    pub fn twist(&self) -> f64 {
+        self.alpha - self.theta
+    }
+
+    /// Column names of [`Sample::values`], in order.
+    pub const COLUMNS: [&'static str; 21] = [
+        "t",
+        "x",
+        "y",
+        "rho",
+        "rho_dot",
+        "whirl",
+        "whirl_rate",
+        "theta",
+        "theta_dot",
+        "phi",
+        "phi_dot",
+        "alpha",
+        "alpha_dot",
+        "psi",
+        "psi_dot",
+        "f_n",
+        "f_t",
+        "v_rel",
+        "state",
+        "drive_torque",
+        "energy",
+    ];
+
+    /// Numeric values in [`Sample::COLUMNS`] order (the state as its code 0/1/2).
+    pub fn values(&self) -> [f64; 21] {
+        [
+            self.t,
+            self.x,
+            self.y,
+            self.rho,
+            self.rho_dot,
+            self.whirl,
+            self.whirl_rate,
+            self.theta,
+            self.theta_dot,
+            self.phi,
+            self.phi_dot,
+            self.alpha,
+            self.alpha_dot,
+            self.psi,
+            self.psi_dot,
+            self.f_n,
+            self.f_t,
+            self.v_rel,
+            self.state.code() as f64,
+            self.drive_torque,
+            self.energy,
+        ]
+    }
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "status", rename_all = "lowercase")]
+pub enum Outcome {
+    /// The run reached its end time.
+    Completed,
+    /// The run stopped early: non-finite state, runaway or integrator failure.
+    Diverged {
+        /// Time of the last good state \[s\].
+        t: f64,
+        /// What happened.
+        reason: String,
+    },
+}
+
+/// A consumer of samples (CSV file, summary statistics, viewer stream, ...).
+pub trait Sink {
+    /// Takes one sample; called in time order.
+    fn sample(&mut self, s: &Sample) -> std::io::Result<()>;
+
+    /// Called once after the last sample. A sink that writes a file makes it whole here.
+    fn finish(&mut self, outcome: &Outcome) -> std::io::Result<()>;
+}
+
+/// Fans one stream of samples out to several sinks.
+#[derive(Default)]
+pub struct Tee<'a> {
+    sinks: Vec<&'a mut dyn Sink>,
+}
+
+impl<'a> Tee<'a> {
+    /// An empty fan-out.
+    pub fn new() -> Self {
+        Self { sinks: Vec::new() }
+    }
+
+    /// Adds a sink.
+    pub fn push(&mut self, sink: &'a mut dyn Sink) {
+        self.sinks.push(sink);
+    }
+}
+
+impl Sink for Tee<'_> {
+    fn sample(&mut self, s: &Sample) -> std::io::Result<()> {
+        for k in self.sinks.iter_mut() {
+            k.sample(s)?;
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self, outcome: &Outcome) -> std::io::Result<()> {
+        for k in self.sinks.iter_mut() {
+            k.finish(outcome)?;
+        }
+        Ok(())
+    }
+}
+
+/// A sink that keeps every sample in memory (tests, short runs, analyses).
+#[derive(Debug, Default, Clone)]
+pub struct Memory {
+    /// The samples received so far.
+    pub samples: Vec<Sample>,
+    /// The outcome, once finished.
+    pub outcome: Option<Outcome>,
+}
+
+impl Sink for Memory {
+    fn sample(&mut self, s: &Sample) -> std::io::Result<()> {
+        self.samples.push(*s);
+        Ok(())
+    }
+
+    fn finish(&mut self, outcome: &Outcome) -> std::io::Result<()> {
+        self.outcome = Some(outcome.clone());
+        Ok(())
+    }
+}
+
+/// A sink that drops everything (benchmarks of the engine alone).
+#[derive(Debug, Default, Clone, Copy)]
+pub struct Discard {
+    /// Number of samples received.
+    pub count: u64,
+}
+
+impl Sink for Discard {
+    fn sample(&mut self, s: &Sample) -> std::io::Result<()> {
+        self.count += 1;
+        std::hint::black_box(s);
+        Ok(())
+    }
+
+    fn finish(&mut self, _outcome: &Outcome) -> std::io::Result<()> {
+        Ok(())
+    }
+}
