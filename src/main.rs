@@ -1,1 +1,144 @@
-fn main(){}
+//! The `drillsim` command line: a thin layer over the library.
+
+use clap::{Parser, Subcommand};
+use drillsim::record::Outcome;
+use drillsim::scenario::{self, Scenario};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Drill-string dynamics: reduced-order models of a lab-scale drill string
+/// whose bottom disc bumps, rolls and sticks against a borehole shell.
+#[derive(Parser)]
+#[command(name = "drillsim", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scenario and write samples.csv and summary.json.
+    ///
+    /// Without SCENARIO, runs the embedded default: the lab rig of Table 3.3
+    /// with 28 g at e = 0.0635 m, 55.6 rpm, mu = 0.3, 60 s.
+    /// Exit code 0: completed; 1: the simulation diverged (the samples up to
+    /// then are kept); 2: the scenario was refused.
+    Run {
+        /// Scenario file (TOML). Omit for the embedded default.
+        scenario: Option<PathBuf>,
+        /// Output folder [default: out/<scenario name>].
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Print the summary as JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Validate a scenario file without running it (exit code 2 if refused).
+    Check {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+    },
+    /// Print the static equilibrium (eq. 3.53) and the Jacobian's eigenvalues there.
+    Eigen {
+        /// Scenario file (TOML); its model and rig are used, its drive is ignored.
+        scenario: PathBuf,
+        /// Include the contact spring (lambda = 1) even where the equilibrium
+        /// does not touch the shell, as Sec. 3.2.2 does.
+        #[arg(long)]
+        contact: bool,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Time the engines (the same suite as `cargo bench`).
+    Bench {
+        /// Repetitions of each single-run benchmark.
+        #[arg(long, default_value_t = 7)]
+        reps: usize,
+    },
+}
+
+fn load(path: Option<&Path>) -> Result<Scenario, ExitCode> {
+    match path {
+        None => Ok(scenario::default_scenario()),
+        Some(p) => scenario::load(p).map_err(|e| {
+            eprintln!("error: {e}");
+            eprintln!("hint: `drillsim check FILE` validates a scenario; see README.md for the schema");
+            ExitCode::from(2)
+        }),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Check { scenario } => match load(Some(&scenario)) {
+            Ok(sc) => {
+                println!("{}: ok ({}, {} s, hash {})", scenario.display(), sc.model.name(), sc.duration, sc.hash());
+                ExitCode::SUCCESS
+            }
+            Err(code) => code,
+        },
+        Command::Run { scenario, out, json } => {
+            let sc = match load(scenario.as_deref()) {
+                Ok(sc) => sc,
+                Err(code) => return code,
+            };
+            let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
+            eprintln!("running {} ({}, {} s) into {}", sc.name, sc.model.name(), sc.duration, dir.display());
+            match drillsim::run::run_to_dir(&sc, &dir, None) {
+                Err(e) => {
+                    eprintln!("error: writing the output in {}: {e}", dir.display());
+                    ExitCode::from(1)
+                }
+                Ok((report, stats)) => {
+                    if json {
+                        println!("{}", serde_json::to_string_pretty(&(&report, &stats)).unwrap_or_default());
+                    } else {
+                        println!("{:<22} {}", "model", sc.model.name());
+                        println!("{:<22} {:.3} s wall, {} steps, {} events", "integration", report.wall_time, report.stats.steps, report.stats.events);
+                        if let Some(s) = &stats {
+                            println!("{:<22} {:.3} .. {:.3} s", "statistics window", s.window_start, s.window_end);
+                            println!("{:<22} {:.5} / {:.5} m (clearance {:.5} m)", "rho max / min", s.rho_max, s.rho_min, sc.params.clearance());
+                            println!("{:<22} {:.3}", "contact fraction", s.contact_fraction);
+                            println!("{:<22} {:.3}", "stick fraction", s.stick_fraction);
+                            println!("{:<22} {:.3} ({:?})", "whirl / drive", s.whirl_over_drive, s.whirl_direction);
+                            println!("{:<22} {:.3} (rolling: {:.3})", "whirl / spin", s.whirl_over_spin, -sc.params.backward_whirl_ratio());
+                        }
+                        println!("{:<22} {}", "outputs", dir.display());
+                    }
+                    match report.outcome {
+                        Outcome::Completed => ExitCode::SUCCESS,
+                        Outcome::Diverged { t, reason } => {
+                            eprintln!("error: the simulation diverged at t = {t} s: {reason}; the samples up to then are in {}", dir.join("samples.csv").display());
+                            ExitCode::from(1)
+                        }
+                    }
+                }
+            }
+        }
+        Command::Eigen { scenario, contact, json } => {
+            let sc = match load(Some(&scenario)) {
+                Ok(sc) => sc,
+                Err(code) => return code,
+            };
+            let r = drillsim::eigen::eigen(&sc, contact);
+            if json {
+                println!("{}", serde_json::to_string_pretty(&r).unwrap_or_default());
+            } else {
+                println!("model {}  contact (lambda=1): {}  coordinates: {}", r.model, r.contact, r.coordinates.join(", "));
+                println!("equilibrium rho = {:.6e} m (eq. 3.53), theta = alpha, phi = 0; residual |dU/dq| = {:.2e}", r.rho, r.residual);
+                for (re, im) in &r.eigenvalues {
+                    println!("  {re:+.6e} {im:+.6e}i");
+                }
+            }
+            ExitCode::SUCCESS
+        }
+        Command::Bench { reps } => {
+            for r in drillsim::bench::rom_suite(reps.max(1)) {
+                println!("{:<62} median {:>9.3} ms  min {:>9.3} ms  ({} steps, {} evaluations)", r.name, r.median * 1e3, r.min * 1e3, r.steps, r.evaluations);
+            }
+            ExitCode::SUCCESS
+        }
+    }
+}

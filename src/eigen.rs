@@ -1,0 +1,155 @@
+//! Static equilibrium (eq. 3.53) and the eigenvalues of the linearized equations there.
+//!
+//! At a static equilibrium (`q' = 0`, no drive torque) the velocity-dependent
+//! inertia terms are quadratic in `q'` and drop out of the linearization, so
+//! the Jacobian of the first-order system is exactly
+//! `[[0, I], [-M^-1 K, -M^-1 C]]` with `K` the Hessian of the potential
+//! (elastic plus contact) and `C` the Hessian of the dissipation function;
+//! both come from automatic differentiation of the model's energies. Under a
+//! speed drive the stator angle is prescribed and drops out.
+
+use crate::rom::{Lagrangian, PolarState};
+use crate::scenario::{ModelKind, Scenario};
+use crate::rom::models::{Cartesian, Tilt5, TwoSection, TwoSectionVariant};
+use nalgebra::DMatrix;
+use num_dual::HyperDual64;
+use serde::Serialize;
+
+/// The equilibrium and the eigenvalues of the Jacobian there.
+#[derive(Debug, Clone, Serialize)]
+pub struct EigenReport {
+    /// Model name.
+    pub model: &'static str,
+    /// Whether the contact spring is included (`lambda = 1`).
+    pub contact: bool,
+    /// Equilibrium radial position (eq. 3.53) \[m\].
+    pub rho: f64,
+    /// Names of the coordinates kept in the linearization.
+    pub coordinates: Vec<&'static str>,
+    /// Largest |dU/dq| at the equilibrium (should be ~0).
+    pub residual: f64,
+    /// Eigenvalues (real, imaginary), sorted by imaginary part, descending.
+    pub eigenvalues: Vec<(f64, f64)>,
+}
+
+fn potential_hessian<L: Lagrangian<N>, const N: usize>(model: &L, q: &[f64; N], k_p: f64, delta: f64, contact: bool) -> ([[f64; N]; N], [f64; N]) {
+    let total = |qq: &[HyperDual64; N]| -> HyperDual64 {
+        let u = model.potential_energy(qq);
+        if contact {
+            let pen = model.rho(qq) - delta;
+            u + pen * pen * (0.5 * k_p)
+        } else {
+            u
+        }
+    };
+    let mut h = [[0.0; N]; N];
+    let mut g = [0.0; N];
+    for i in 0..N {
+        for j in i..N {
+            let mut qq: [HyperDual64; N] = q.map(HyperDual64::from);
+            qq[i].eps1 = 1.0;
+            qq[j].eps2 = 1.0;
+            let r = total(&qq);
+            h[i][j] = r.eps1eps2;
+            h[j][i] = r.eps1eps2;
+            if i == j {
+                g[i] = r.eps1;
+            }
+        }
+    }
+    (h, g)
+}
+
+fn damping_matrix<L: Lagrangian<N>, const N: usize>(model: &L, q: &[f64; N]) -> [[f64; N]; N] {
+    let mut c = [[0.0; N]; N];
+    let qq: [HyperDual64; N] = q.map(HyperDual64::from);
+    for i in 0..N {
+        for j in i..N {
+            let mut vv = [HyperDual64::from(0.0); N];
+            vv[i].eps1 = 1.0;
+            vv[j].eps2 = 1.0;
+            let r = model.dissipation(&qq, &vv).eps1eps2;
+            c[i][j] = r;
+            c[j][i] = r;
+        }
+    }
+    c
+}
+
+/// Linearizes `model` at its static equilibrium.
+pub fn linearize<L: Lagrangian<N>, const N: usize>(
+    model: &L,
+    k_p: f64,
+    c_p: f64,
+    delta: f64,
+    rho: f64,
+    contact: bool,
+    prescribed_stator: bool,
+) -> EigenReport {
+    let (q, v) = model.from_polar(&PolarState { rho, ..Default::default() });
+    let mass = model.equations_of_motion(&q, &v).mass;
+    let (k, grad) = potential_hessian(model, &q, k_p, delta, contact);
+    let mut c = damping_matrix(model, &q);
+    if contact && c_p > 0.0 {
+        let g = model.contact_geometry(&q, &v).grad_rho;
+        for i in 0..N {
+            for j in 0..N {
+                c[i][j] += c_p * g[i] * g[j];
+            }
+        }
+    }
+    let keep: Vec<usize> = (0..N).filter(|&i| !(prescribed_stator && i == model.stator_index())).collect();
+    let n = keep.len();
+    let m = DMatrix::from_fn(n, n, |i, j| mass[keep[i]][keep[j]]);
+    let kk = DMatrix::from_fn(n, n, |i, j| k[keep[i]][keep[j]]);
+    let cc = DMatrix::from_fn(n, n, |i, j| c[keep[i]][keep[j]]);
+    let minv = m.try_inverse().expect("the mass matrix is invertible");
+    let mut a = DMatrix::<f64>::zeros(2 * n, 2 * n);
+    for i in 0..n {
+        a[(i, n + i)] = 1.0;
+    }
+    let mk = -&minv * kk;
+    let mc = -&minv * cc;
+    for i in 0..n {
+        for j in 0..n {
+            a[(n + i, j)] = mk[(i, j)];
+            a[(n + i, n + j)] = mc[(i, j)];
+        }
+    }
+    let ev = a.complex_eigenvalues();
+    let mut eigenvalues: Vec<(f64, f64)> = ev.iter().map(|z| (z.re, z.im)).collect();
+    eigenvalues.sort_by(|x, y| y.1.total_cmp(&x.1).then(y.0.total_cmp(&x.0)));
+    let names = model.coordinate_names();
+    EigenReport {
+        model: model.name(),
+        contact,
+        rho,
+        coordinates: keep.iter().map(|&i| names[i]).collect(),
+        residual: keep.iter().map(|&i| grad[i].abs()).fold(0.0, f64::max),
+        eigenvalues,
+    }
+}
+
+/// Equilibrium radial position, eq. 3.53: `(K_r rho0 + lambda K_p delta) / (K_r + lambda K_p)`.
+pub fn equilibrium_rho(k_r: f64, rho0: f64, k_p: f64, delta: f64, contact: bool) -> f64 {
+    let l = if contact { 1.0 } else { 0.0 };
+    (k_r * rho0 + l * k_p * delta) / (k_r + l * k_p)
+}
+
+/// Linearizes a scenario's model; `force_contact` includes the contact spring
+/// even if the equilibrium does not touch the shell (as Sec. 3.2.2 does).
+pub fn eigen(sc: &Scenario, force_contact: bool) -> EigenReport {
+    let p = sc.params;
+    let delta = p.clearance();
+    let contact = force_contact || p.rho0 > delta;
+    let rho = equilibrium_rho(p.k_r, p.rho0, p.k_p, delta, contact);
+    let pres = sc.model.speed_driven();
+    let (k_p, c_p) = (sc.law.k_p, sc.law.c_p);
+    match sc.model {
+        ModelKind::Melakhessou4 => linearize(&TwoSection { p, variant: TwoSectionVariant::Melakhessou }, k_p, c_p, delta, rho, contact, pres),
+        ModelKind::Liao4 | ModelKind::Liao3 => linearize(&TwoSection { p, variant: TwoSectionVariant::Liao }, k_p, c_p, delta, rho, contact, pres),
+        ModelKind::Liao5 => linearize(&Tilt5 { p }, k_p, c_p, delta, rho, contact, pres),
+        ModelKind::Exact4 | ModelKind::Exact3 => linearize(&Cartesian { p }, k_p, c_p, delta, rho, contact, pres),
+    }
+}
+

@@ -1,0 +1,42 @@
+//! `samples.csv`: one row per sample, the columns of [`Sample::COLUMNS`].
+
+use super::AtomicFile;
+use crate::record::{Outcome, Sample, Sink};
+use std::io::Write;
+use std::path::Path;
+
+/// Streams samples to a CSV file (committed on `finish`, also after a divergence).
+pub struct CsvSink {
+    file: AtomicFile,
+}
+
+impl CsvSink {
+    /// Creates the sink and writes the header.
+    pub fn create(path: &Path) -> std::io::Result<Self> {
+        let mut file = AtomicFile::create(path)?;
+        writeln!(file.writer(), "{}", Sample::COLUMNS.join(","))?;
+        Ok(Self { file })
+    }
+}
+
+impl Sink for CsvSink {
+    fn sample(&mut self, s: &Sample) -> std::io::Result<()> {
+        let w = self.file.writer();
+        let v = s.values();
+        for (i, x) in v.iter().enumerate() {
+            if i > 0 {
+                w.write_all(b",")?;
+            }
+            if Sample::COLUMNS[i] == "state" {
+                w.write_all(s.state.as_str().as_bytes())?;
+            } else {
+                write!(w, "{x:e}")?;
+            }
+        }
+        w.write_all(b"\n")
+    }
+
+    fn finish(&mut self, _outcome: &Outcome) -> std::io::Result<()> {
+        self.file.commit()
+    }
+}
