@@ -1,0 +1,269 @@
+//! Physics of the reduced-order models against independent references:
+//! conservation of energy, the equilibrium of eq. 3.53, natural frequencies
+//! from beam-free closed forms, the rolling kinematics d/(D-d), determinism.
+
+use drillsim::contact::ContactState;
+use drillsim::record::{Memory, Outcome};
+use drillsim::run::run_into;
+use drillsim::scenario::{parse, Scenario};
+
+fn scenario(text: &str) -> Scenario {
+    parse(text, "<test>", "test").unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn run(sc: &Scenario) -> Memory {
+    let mut m = Memory::default();
+    let r = run_into(sc, &mut m).expect("run");
+    assert_eq!(r.outcome, Outcome::Completed, "{}", sc.model.name());
+    m
+}
+
+fn energy_drift(m: &Memory) -> f64 {
+    let e0 = m.samples[0].energy;
+    m.samples.iter().map(|s| ((s.energy - e0) / e0).abs()).fold(0.0, f64::max)
+}
+
+#[test]
+fn energy_is_conserved_without_friction_drive_and_damping() {
+    for model in ["rom.liao4", "rom.melakhessou4", "rom.exact4", "rom.liao5"] {
+        // Spinning rotor, 28 g at 63.5 mm, starting off its rest position so it hits the shell.
+        let sc = scenario(&format!(
+            r#"schema = 1
+model = "{model}"
+duration = 60.0
+[rig]
+table = "table-3.3"
+m_b = 0.028
+[contact]
+law = "switch"
+mu_s = 0.0
+mu_k = 0.0
+[drive]
+torque = 0.0
+[initial]
+rho = 0.0195
+theta_dot = 3.0
+alpha_dot = 3.0
+rho_dot = 0.05
+[integrator]
+rtol = 1e-11
+atol = 1e-13
+[output]
+sample_rate = 100.0
+"#
+        ));
+        let m = run(&sc);
+        let contacts = m.samples.iter().filter(|s| s.state != ContactState::Free).count();
+        assert!(contacts > 10, "{model}: the test must exercise the contact ({contacts} samples)");
+        let drift = energy_drift(&m);
+        assert!(drift < 1e-6, "{model}: relative energy drift {drift:e}");
+    }
+}
+
+#[test]
+fn damped_rotor_settles_at_the_equilibrium_of_eq_3_53() {
+    for (rho0, contact) in [(0.010, false), (0.0205, true)] {
+        let sc = scenario(&format!(
+            r#"schema = 1
+model = "rom.liao4"
+duration = 60.0
+[rig]
+table = "table-3.3"
+rho0 = {rho0}
+c_r = 2.0
+c_t = 2.0
+c_tor = 0.05
+[contact]
+pair = "rubber-aluminium"
+damping = 20.0
+[drive]
+torque = 0.0
+[initial]
+rho = 0.005
+phi = 0.2
+alpha = 0.3
+"#
+        ));
+        let m = run(&sc);
+        let p = sc.params;
+        let delta = p.clearance();
+        let expected = drillsim::eigen::equilibrium_rho(p.k_r, p.rho0, p.k_p, delta, contact);
+        let last = m.samples.last().unwrap();
+        assert!((last.rho - expected).abs() < 1e-7, "rho {} expected {expected}", last.rho);
+        assert!(last.phi.abs() < 1e-5 && (last.alpha - last.theta).abs() < 1e-5, "phi {} twist {}", last.phi, last.twist());
+        assert_eq!(last.state != ContactState::Free, contact);
+    }
+}
+
+fn close_rel(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * b.abs()
+}
+
+#[test]
+fn natural_frequencies_match_the_closed_forms() {
+    // No imbalance: the modes decouple into sqrt(K_r/m_t), sqrt(K_t/m_t) and sqrt(K_tor/I2)
+    // (stator held by the speed drive).
+    let sc = scenario(
+        r#"schema = 1
+model = "rom.liao3"
+duration = 1.0
+[rig]
+table = "table-3.3"
+m_b = 0.0
+k_t = 20.0
+[contact]
+pair = "rubber-aluminium"
+[drive]
+speed_rpm = 0.0
+"#,
+    );
+    let p = sc.params;
+    let r = drillsim::eigen::eigen(&sc, false);
+    let mut im: Vec<f64> = r.eigenvalues.iter().map(|e| e.1).filter(|w| *w > 0.0).collect();
+    im.sort_by(f64::total_cmp);
+    let mut expect = vec![(p.k_r / p.m).sqrt(), (p.k_t / p.m).sqrt(), (p.k_tor / p.i2).sqrt()];
+    expect.sort_by(f64::total_cmp);
+    assert_eq!(im.len(), 3, "{:?}", r.eigenvalues);
+    for (a, b) in im.iter().zip(&expect) {
+        assert!(close_rel(*a, *b, 1e-10), "{a} vs {b}");
+    }
+    // The radial frequency with the imbalance mass included, eq.: sqrt(K_r / (m + m_b)).
+    let sc2 = scenario(
+        r#"schema = 1
+model = "rom.liao4"
+duration = 1.0
+[rig]
+table = "table-3.3"
+m_b = 0.028
+[contact]
+pair = "rubber-aluminium"
+[drive]
+torque = 0.0
+"#,
+    );
+    let p2 = sc2.params;
+    let r2 = drillsim::eigen::eigen(&sc2, false);
+    let w = (p2.k_r / (p2.m + p2.m_b)).sqrt();
+    assert!(r2.eigenvalues.iter().any(|e| close_rel(e.1, w, 1e-10)), "{w} not in {:?}", r2.eigenvalues);
+    // The two-inertia torsion mode with the stator free and no imbalance: sqrt(K_tor (1/I1 + 1/I2))
+    // appears when the rotor sits on the axis (rho0 -> 0 decouples phi).
+}
+
+#[test]
+fn radial_oscillation_period_in_the_time_domain() {
+    // Small radial oscillation, no imbalance, stator held at rest: count zero crossings.
+    let sc = scenario(
+        r#"schema = 1
+model = "rom.liao3"
+duration = 20.0
+[rig]
+table = "table-3.3"
+m_b = 0.0
+rho0 = 0.010
+[contact]
+pair = "rubber-aluminium"
+[drive]
+speed_rpm = 0.0
+[initial]
+rho = 0.012
+[integrator]
+rtol = 1e-10
+[output]
+sample_rate = 2000.0
+transient = 0.0
+"#,
+    );
+    let m = run(&sc);
+    let p = sc.params;
+    let x: Vec<(f64, f64)> = m.samples.iter().map(|s| (s.t, s.rho - p.rho0)).collect();
+    let mut crossings = Vec::new();
+    for w in x.windows(2) {
+        if w[0].1 < 0.0 && w[1].1 >= 0.0 {
+            crossings.push(w[0].0 + (w[1].0 - w[0].0) * (-w[0].1) / (w[1].1 - w[0].1));
+        }
+    }
+    let period = (crossings.last().unwrap() - crossings[0]) / (crossings.len() - 1) as f64;
+    let expected = std::f64::consts::TAU / (p.k_r / p.m).sqrt();
+    assert!(close_rel(period, expected, 1e-6), "period {period} expected {expected}");
+}
+
+#[test]
+fn exact_model_linearizes_like_the_dissertation_model() {
+    for (model_a, model_b, drive) in [("rom.liao4", "rom.exact4", "torque = 0.0"), ("rom.liao3", "rom.exact3", "speed_rpm = 0.0")] {
+        let text = |m: &str| {
+            format!(
+                "schema = 1\nmodel = \"{m}\"\nduration = 1.0\n[rig]\ntable = \"table-3.3\"\nm_b = 0.028\n[contact]\npair = \"rubber-aluminium\"\n[drive]\n{drive}\n"
+            )
+        };
+        let a = drillsim::eigen::eigen(&scenario(&text(model_a)), false);
+        let b = drillsim::eigen::eigen(&scenario(&text(model_b)), false);
+        assert_eq!(a.eigenvalues.len(), b.eigenvalues.len());
+        // The rigid rotation (theta and alpha together) is a double zero eigenvalue, a
+        // Jordan block whose computed values are ~sqrt(machine epsilon): compare the
+        // oscillatory modes, and count the zeros.
+        let modes = |r: &drillsim::eigen::EigenReport| -> Vec<(f64, f64)> { r.eigenvalues.iter().copied().filter(|e| e.1.abs() > 1e-3).collect() };
+        let (ma, mb) = (modes(&a), modes(&b));
+        assert_eq!(ma.len(), mb.len());
+        for (x, y) in ma.iter().zip(&mb) {
+            let scale = x.1.abs().max(1.0);
+            assert!((x.1 - y.1).abs() <= 1e-9 * scale && (x.0 - y.0).abs() <= 1e-9 * scale, "{model_a} {x:?} vs {model_b} {y:?}");
+        }
+    }
+}
+
+#[test]
+fn rolling_contact_whirls_backward_at_d_over_d_minus_d() {
+    // The Cartesian model at 55.6 rpm with 28 g and high (rubber-rubber) friction rolls
+    // against the shell in long stick phases.
+    let sc = scenario(
+        r#"schema = 1
+model = "rom.exact3"
+duration = 60.0
+[rig]
+table = "table-3.3"
+m_b = 0.028
+[contact]
+pair = "rubber-rubber"
+[drive]
+speed_rpm = 55.6
+"#,
+    );
+    let m = run(&sc);
+    let p = sc.params;
+    let expected = -p.rotor_diameter / (p.shell_diameter - p.rotor_diameter);
+    // Longest stretch of stick.
+    let (mut best, mut cur) = ((0, 0), (0, 0));
+    for (i, s) in m.samples.iter().enumerate() {
+        if s.state == ContactState::Stick {
+            if cur.1 == 0 {
+                cur.0 = i;
+            }
+            cur.1 += 1;
+            if cur.1 > best.1 {
+                best = cur;
+            }
+        } else {
+            cur.1 = 0;
+        }
+    }
+    assert!(best.1 > 100, "no sustained rolling found ({} samples)", best.1);
+    let (a, b) = (&m.samples[best.0], &m.samples[best.0 + best.1 - 1]);
+    let ratio = (b.whirl - a.whirl) / (b.alpha - a.alpha);
+    assert!(close_rel(ratio, expected, 0.01), "whirl/spin {ratio} expected {expected}");
+    // True stick: no creep at the contact point.
+    for s in &m.samples[best.0..best.0 + best.1] {
+        assert!(s.v_rel.abs() < 1e-6, "creep {} m/s at t = {}", s.v_rel, s.t);
+        assert!(s.f_t.abs() <= 1.08 * s.f_n * (1.0 + 1e-9));
+    }
+}
+
+#[test]
+fn runs_are_deterministic() {
+    let sc = drillsim::scenario::default_scenario();
+    let a = run(&sc);
+    let b = run(&sc);
+    assert_eq!(a.samples.len(), b.samples.len());
+    for (x, y) in a.samples.iter().zip(&b.samples) {
+        assert_eq!(x.values().map(f64::to_bits), y.values().map(f64::to_bits));
+    }
+}
