@@ -323,6 +323,26 @@ impl<'a> Checker<'a> {
     }
 }
 
+/// The dotted key whose value spans byte `pos` of the document.
+fn key_at(text: &str, pos: usize) -> Option<String> {
+    fn walk(prefix: &str, table: &toml::de::DeTable<'_>, pos: usize) -> Option<String> {
+        for (k, v) in table.iter() {
+            let key = if prefix.is_empty() { k.get_ref().to_string() } else { format!("{prefix}.{}", k.get_ref()) };
+            let span = v.span();
+            if let toml::de::DeValue::Table(t) = v.get_ref() {
+                if let Some(found) = walk(&key, t, pos) {
+                    return Some(found);
+                }
+            } else if span.start <= pos && pos < span.end.max(span.start + 1) {
+                return Some(key);
+            }
+        }
+        None
+    }
+    let doc = toml::de::DeTable::parse(text).ok()?;
+    walk("", doc.get_ref(), pos)
+}
+
 /// Reads and validates a scenario file.
 pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
     let file = path.display().to_string();
@@ -353,7 +373,10 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
             .filter(|_| msg.starts_with("unknown field") || msg.starts_with("missing field"))
             .unwrap_or("")
             .to_string();
-        ScenarioError { file: file.to_string(), key, value: String::new(), rule: msg, line }
+        let key = if key.is_empty() { e.span().and_then(|sp| key_at(text, sp.start)).unwrap_or_default() } else { key };
+        let value = e.span().map(|sp| text[sp.start.min(text.len())..sp.end.min(text.len())].trim().to_string()).unwrap_or_default();
+        let value = if value.contains('\n') || value.len() > 60 { String::new() } else { value };
+        ScenarioError { file: file.to_string(), key, value, rule: msg, line }
     })?;
     let c = Checker { file, text, doc: toml::de::DeTable::parse(text).ok() };
     if raw.schema != SCHEMA {
