@@ -2,10 +2,10 @@
 //! medians of repeated runs with the record discarded, so only the engine is timed.
 
 use crate::record::Discard;
+use crate::rom::engine::Drive;
 use crate::rom::engine::Method;
 use crate::run::run_into;
 use crate::scenario::{default_scenario, rpm, Scenario};
-use crate::rom::engine::Drive;
 use std::time::Instant;
 
 /// One benchmark's result.
@@ -34,7 +34,14 @@ fn time_it(name: &str, reps: usize, mut f: impl FnMut() -> (u64, u64)) -> BenchR
         times.push(t.elapsed().as_secs_f64());
     }
     times.sort_by(f64::total_cmp);
-    BenchResult { name: name.into(), median: times[reps / 2], min: times[0], reps, steps: work.0, evaluations: work.1 }
+    BenchResult {
+        name: name.into(),
+        median: times[reps / 2],
+        min: times[0],
+        reps,
+        steps: work.0,
+        evaluations: work.1,
+    }
 }
 
 fn run_once(sc: &Scenario) -> (u64, u64) {
@@ -49,8 +56,12 @@ pub fn rom_suite(reps: usize) -> Vec<BenchResult> {
     rk4.integrator.method = Method::Rk4 { dt: 1e-4 };
     rk4.sample_rate = 200.0;
     let mut out = vec![
-        time_it("default scenario, 60 s, dop853 rtol 1e-8", reps, || run_once(&base)),
-        time_it("default scenario, 60 s, rk4 dt 1e-4", reps.min(3), || run_once(&rk4)),
+        time_it("default scenario, 60 s, dop853 rtol 1e-8", reps, || {
+            run_once(&base)
+        }),
+        time_it("default scenario, 60 s, rk4 dt 1e-4", reps.min(3), || {
+            run_once(&rk4)
+        }),
     ];
     let batch: Vec<Scenario> = (0..100)
         .map(|i| {
@@ -61,11 +72,22 @@ pub fn rom_suite(reps: usize) -> Vec<BenchResult> {
             sc
         })
         .collect();
-    out.push(time_it("batch of 100 runs, 10-200 rpm, 60 s each, dop853, one core", 1, || {
-        batch.iter().map(run_once).fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
-    }));
+    out.push(time_it(
+        "batch of 100 runs, 10-200 rpm, 60 s each, dop853, one core",
+        1,
+        || {
+            batch
+                .iter()
+                .map(run_once)
+                .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
+        },
+    ));
     let mut exact = base.clone();
     exact.model = crate::scenario::ModelKind::Exact3;
-    out.push(time_it("default scenario on rom.exact3, 60 s, dop853", reps, || run_once(&exact)));
+    out.push(time_it(
+        "default scenario on rom.exact3, 60 s, dop853",
+        reps,
+        || run_once(&exact),
+    ));
     out
 }

@@ -118,7 +118,8 @@ impl ContactLaw {
     /// Normal force for a given penetration and its rate (zero when not in contact, never negative).
     pub fn normal_force(&self, penetration: f64, penetration_rate: f64) -> f64 {
         if penetration > 0.0 {
-            self.normal_force_unclamped(penetration, penetration_rate).max(0.0)
+            self.normal_force_unclamped(penetration, penetration_rate)
+                .max(0.0)
         } else {
             0.0
         }
@@ -153,7 +154,12 @@ impl ContactLaw {
     ///
     /// For `switch` this returns the sliding force for `sign(v)`; the stick
     /// phase of that law is held by the engine.
-    pub fn friction_of_velocity(&self, v: f64, f_n: f64, paper_equilibrium: f64) -> (f64, ContactState) {
+    pub fn friction_of_velocity(
+        &self,
+        v: f64,
+        f_n: f64,
+        paper_equilibrium: f64,
+    ) -> (f64, ContactState) {
         match self.friction {
             FrictionLaw::Paper { mu, v_zero } => {
                 let f_max = mu * f_n;
@@ -164,7 +170,11 @@ impl ContactLaw {
                 }
             }
             FrictionLaw::Regularized { mu, v_eps } => {
-                let state = if v.abs() < v_eps { ContactState::Stick } else { ContactState::Slip };
+                let state = if v.abs() < v_eps {
+                    ContactState::Stick
+                } else {
+                    ContactState::Slip
+                };
                 (-mu * f_n * (v / v_eps).tanh(), state)
             }
             FrictionLaw::Switch { .. } => (self.sliding_force(v.signum(), f_n), ContactState::Slip),
@@ -204,9 +214,21 @@ pub struct FrictionPair {
 /// studies use mu = 0.1, 0.3 and 0.9 for these levels (Sec. 3.3, 3.4), which we
 /// take as kinetic coefficients, with static coefficients 20% higher.
 pub const FRICTION_PAIRS: [FrictionPair; 3] = [
-    FrictionPair { name: "aluminium-aluminium", mu_s: 0.12, mu_k: 0.1 },
-    FrictionPair { name: "rubber-aluminium", mu_s: 0.36, mu_k: 0.3 },
-    FrictionPair { name: "rubber-rubber", mu_s: 1.08, mu_k: 0.9 },
+    FrictionPair {
+        name: "aluminium-aluminium",
+        mu_s: 0.12,
+        mu_k: 0.1,
+    },
+    FrictionPair {
+        name: "rubber-aluminium",
+        mu_s: 0.36,
+        mu_k: 0.3,
+    },
+    FrictionPair {
+        name: "rubber-rubber",
+        mu_s: 1.08,
+        mu_k: 0.9,
+    },
 ];
 
 /// Looks a friction pair up by name.
@@ -220,15 +242,38 @@ mod tests {
 
     fn laws() -> Vec<ContactLaw> {
         vec![
-            ContactLaw { k_p: 2.7e5, c_p: 0.0, friction: FrictionLaw::Paper { mu: 0.3, v_zero: 0.0 } },
-            ContactLaw { k_p: 2.7e5, c_p: 0.0, friction: FrictionLaw::Switch { mu_s: 0.4, mu_k: 0.3 } },
-            ContactLaw { k_p: 2.7e5, c_p: 0.0, friction: FrictionLaw::Regularized { mu: 0.3, v_eps: 1e-3 } },
+            ContactLaw {
+                k_p: 2.7e5,
+                c_p: 0.0,
+                friction: FrictionLaw::Paper {
+                    mu: 0.3,
+                    v_zero: 0.0,
+                },
+            },
+            ContactLaw {
+                k_p: 2.7e5,
+                c_p: 0.0,
+                friction: FrictionLaw::Switch {
+                    mu_s: 0.4,
+                    mu_k: 0.3,
+                },
+            },
+            ContactLaw {
+                k_p: 2.7e5,
+                c_p: 0.0,
+                friction: FrictionLaw::Regularized {
+                    mu: 0.3,
+                    v_eps: 1e-3,
+                },
+            },
         ]
     }
 
     /// A small deterministic generator so the property tests need no extra crate.
     fn lcg(seed: &mut u64) -> f64 {
-        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((*seed >> 11) as f64) / ((1u64 << 53) as f64)
     }
 
@@ -243,9 +288,15 @@ mod tests {
                 // The printed equilibrium force may be anything; the law must still bound it.
                 let f_eq = (lcg(&mut seed) - 0.5) * 200.0;
                 let (f_t, state) = law.friction_of_velocity(v, f_n, f_eq);
-                assert!(f_t.abs() <= mu_bound * f_n * (1.0 + 1e-12), "{law:?} v={v} F_t={f_t} F_n={f_n}");
+                assert!(
+                    f_t.abs() <= mu_bound * f_n * (1.0 + 1e-12),
+                    "{law:?} v={v} F_t={f_t} F_n={f_n}"
+                );
                 if state == ContactState::Slip {
-                    assert!(f_t * v <= 0.0, "friction feeds energy: {law:?} v={v} F_t={f_t}");
+                    assert!(
+                        f_t * v <= 0.0,
+                        "friction feeds energy: {law:?} v={v} F_t={f_t}"
+                    );
                 }
                 if v != 0.0 && !matches!(law.friction, FrictionLaw::Paper { .. }) {
                     assert!(f_t * v <= 0.0, "{law:?} v={v} F_t={f_t}");

@@ -8,9 +8,9 @@
 //! both come from automatic differentiation of the model's energies. Under a
 //! speed drive the stator angle is prescribed and drops out.
 
+use crate::rom::models::{Cartesian, Tilt5, TwoSection, TwoSectionVariant};
 use crate::rom::{Lagrangian, PolarState};
 use crate::scenario::{ModelKind, Scenario};
-use crate::rom::models::{Cartesian, Tilt5, TwoSection, TwoSectionVariant};
 use nalgebra::DMatrix;
 use num_dual::HyperDual64;
 use serde::Serialize;
@@ -32,7 +32,13 @@ pub struct EigenReport {
     pub eigenvalues: Vec<(f64, f64)>,
 }
 
-fn potential_hessian<L: Lagrangian<N>, const N: usize>(model: &L, q: &[f64; N], k_p: f64, delta: f64, contact: bool) -> ([[f64; N]; N], [f64; N]) {
+fn potential_hessian<L: Lagrangian<N>, const N: usize>(
+    model: &L,
+    q: &[f64; N],
+    k_p: f64,
+    delta: f64,
+    contact: bool,
+) -> ([[f64; N]; N], [f64; N]) {
     let total = |qq: &[HyperDual64; N]| -> HyperDual64 {
         let u = model.potential_energy(qq);
         if contact {
@@ -86,7 +92,10 @@ pub fn linearize<L: Lagrangian<N>, const N: usize>(
     contact: bool,
     prescribed_stator: bool,
 ) -> EigenReport {
-    let (q, v) = model.from_polar(&PolarState { rho, ..Default::default() });
+    let (q, v) = model.from_polar(&PolarState {
+        rho,
+        ..Default::default()
+    });
     let mass = model.equations_of_motion(&q, &v).mass;
     let (k, grad) = potential_hessian(model, &q, k_p, delta, contact);
     let mut c = damping_matrix(model, &q);
@@ -98,7 +107,9 @@ pub fn linearize<L: Lagrangian<N>, const N: usize>(
             }
         }
     }
-    let keep: Vec<usize> = (0..N).filter(|&i| !(prescribed_stator && i == model.stator_index())).collect();
+    let keep: Vec<usize> = (0..N)
+        .filter(|&i| !(prescribed_stator && i == model.stator_index()))
+        .collect();
     let n = keep.len();
     let m = DMatrix::from_fn(n, n, |i, j| mass[keep[i]][keep[j]]);
     let kk = DMatrix::from_fn(n, n, |i, j| k[keep[i]][keep[j]]);
@@ -146,10 +157,33 @@ pub fn eigen(sc: &Scenario, force_contact: bool) -> EigenReport {
     let pres = sc.model.speed_driven();
     let (k_p, c_p) = (sc.law.k_p, sc.law.c_p);
     match sc.model {
-        ModelKind::Melakhessou4 => linearize(&TwoSection { p, variant: TwoSectionVariant::Melakhessou }, k_p, c_p, delta, rho, contact, pres),
-        ModelKind::Liao4 | ModelKind::Liao3 => linearize(&TwoSection { p, variant: TwoSectionVariant::Liao }, k_p, c_p, delta, rho, contact, pres),
+        ModelKind::Melakhessou4 => linearize(
+            &TwoSection {
+                p,
+                variant: TwoSectionVariant::Melakhessou,
+            },
+            k_p,
+            c_p,
+            delta,
+            rho,
+            contact,
+            pres,
+        ),
+        ModelKind::Liao4 | ModelKind::Liao3 => linearize(
+            &TwoSection {
+                p,
+                variant: TwoSectionVariant::Liao,
+            },
+            k_p,
+            c_p,
+            delta,
+            rho,
+            contact,
+            pres,
+        ),
         ModelKind::Liao5 => linearize(&Tilt5 { p }, k_p, c_p, delta, rho, contact, pres),
-        ModelKind::Exact4 | ModelKind::Exact3 => linearize(&Cartesian { p }, k_p, c_p, delta, rho, contact, pres),
+        ModelKind::Exact4 | ModelKind::Exact3 => {
+            linearize(&Cartesian { p }, k_p, c_p, delta, rho, contact, pres)
+        }
     }
 }
-

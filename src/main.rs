@@ -63,7 +63,9 @@ fn load(path: Option<&Path>) -> Result<Scenario, ExitCode> {
         None => Ok(scenario::default_scenario()),
         Some(p) => scenario::load(p).map_err(|e| {
             eprintln!("error: {e}");
-            eprintln!("hint: `drillsim check FILE` validates a scenario; see README.md for the schema");
+            eprintln!(
+                "hint: `drillsim check FILE` validates a scenario; see README.md for the schema"
+            );
             ExitCode::from(2)
         }),
     }
@@ -74,18 +76,34 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Check { scenario } => match load(Some(&scenario)) {
             Ok(sc) => {
-                println!("{}: ok ({}, {} s, hash {})", scenario.display(), sc.model.name(), sc.duration, sc.hash());
+                println!(
+                    "{}: ok ({}, {} s, hash {})",
+                    scenario.display(),
+                    sc.model.name(),
+                    sc.duration,
+                    sc.hash()
+                );
                 ExitCode::SUCCESS
             }
             Err(code) => code,
         },
-        Command::Run { scenario, out, json } => {
+        Command::Run {
+            scenario,
+            out,
+            json,
+        } => {
             let sc = match load(scenario.as_deref()) {
                 Ok(sc) => sc,
                 Err(code) => return code,
             };
             let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
-            eprintln!("running {} ({}, {} s) into {}", sc.name, sc.model.name(), sc.duration, dir.display());
+            eprintln!(
+                "running {} ({}, {} s) into {}",
+                sc.name,
+                sc.model.name(),
+                sc.duration,
+                dir.display()
+            );
             match drillsim::run::run_to_dir(&sc, &dir, None) {
                 Err(e) => {
                     eprintln!("error: writing the output in {}: {e}", dir.display());
@@ -93,17 +111,43 @@ fn main() -> ExitCode {
                 }
                 Ok((report, stats)) => {
                     if json {
-                        println!("{}", serde_json::to_string_pretty(&(&report, &stats)).unwrap_or_default());
+                        println!(
+                            "{}",
+                            serde_json::to_string_pretty(&(&report, &stats)).unwrap_or_default()
+                        );
                     } else {
                         println!("{:<22} {}", "model", sc.model.name());
-                        println!("{:<22} {:.3} s wall, {} steps, {} events", "integration", report.wall_time, report.stats.steps, report.stats.events);
+                        println!(
+                            "{:<22} {:.3} s wall, {} steps, {} events",
+                            "integration",
+                            report.wall_time,
+                            report.stats.steps,
+                            report.stats.events
+                        );
                         if let Some(s) = &stats {
-                            println!("{:<22} {:.3} .. {:.3} s", "statistics window", s.window_start, s.window_end);
-                            println!("{:<22} {:.5} / {:.5} m (clearance {:.5} m)", "rho max / min", s.rho_max, s.rho_min, sc.params.clearance());
+                            println!(
+                                "{:<22} {:.3} .. {:.3} s",
+                                "statistics window", s.window_start, s.window_end
+                            );
+                            println!(
+                                "{:<22} {:.5} / {:.5} m (clearance {:.5} m)",
+                                "rho max / min",
+                                s.rho_max,
+                                s.rho_min,
+                                sc.params.clearance()
+                            );
                             println!("{:<22} {:.3}", "contact fraction", s.contact_fraction);
                             println!("{:<22} {:.3}", "stick fraction", s.stick_fraction);
-                            println!("{:<22} {:.3} ({:?})", "whirl / drive", s.whirl_over_drive, s.whirl_direction);
-                            println!("{:<22} {:.3} (rolling: {:.3})", "whirl / spin", s.whirl_over_spin, -sc.params.backward_whirl_ratio());
+                            println!(
+                                "{:<22} {:.3} ({:?})",
+                                "whirl / drive", s.whirl_over_drive, s.whirl_direction
+                            );
+                            println!(
+                                "{:<22} {:.3} (rolling: {:.3})",
+                                "whirl / spin",
+                                s.whirl_over_spin,
+                                -sc.params.backward_whirl_ratio()
+                            );
                         }
                         println!("{:<22} {}", "outputs", dir.display());
                     }
@@ -117,7 +161,11 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Eigen { scenario, contact, json } => {
+        Command::Eigen {
+            scenario,
+            contact,
+            json,
+        } => {
             let sc = match load(Some(&scenario)) {
                 Ok(sc) => sc,
                 Err(code) => return code,
@@ -126,7 +174,12 @@ fn main() -> ExitCode {
             if json {
                 println!("{}", serde_json::to_string_pretty(&r).unwrap_or_default());
             } else {
-                println!("model {}  contact (lambda=1): {}  coordinates: {}", r.model, r.contact, r.coordinates.join(", "));
+                println!(
+                    "model {}  contact (lambda=1): {}  coordinates: {}",
+                    r.model,
+                    r.contact,
+                    r.coordinates.join(", ")
+                );
                 println!("equilibrium rho = {:.6e} m (eq. 3.53), theta = alpha, phi = 0; residual |dU/dq| = {:.2e}", r.rho, r.residual);
                 for (re, im) in &r.eigenvalues {
                     println!("  {re:+.6e} {im:+.6e}i");
@@ -136,7 +189,14 @@ fn main() -> ExitCode {
         }
         Command::Bench { reps } => {
             for r in drillsim::bench::rom_suite(reps.max(1)) {
-                println!("{:<62} median {:>9.3} ms  min {:>9.3} ms  ({} steps, {} evaluations)", r.name, r.median * 1e3, r.min * 1e3, r.steps, r.evaluations);
+                println!(
+                    "{:<62} median {:>9.3} ms  min {:>9.3} ms  ({} steps, {} evaluations)",
+                    r.name,
+                    r.median * 1e3,
+                    r.min * 1e3,
+                    r.steps,
+                    r.evaluations
+                );
             }
             ExitCode::SUCCESS
         }

@@ -24,7 +24,11 @@ pub struct RunReport {
     pub wall_time: f64,
 }
 
-fn system<L: Lagrangian<N>, const N: usize>(sc: &Scenario, model: L, paper_sign: f64) -> RomSystem<L, N> {
+fn system<L: Lagrangian<N>, const N: usize>(
+    sc: &Scenario,
+    model: L,
+    paper_sign: f64,
+) -> RomSystem<L, N> {
     let p = &sc.params;
     RomSystem {
         model,
@@ -37,9 +41,16 @@ fn system<L: Lagrangian<N>, const N: usize>(sc: &Scenario, model: L, paper_sign:
     }
 }
 
-fn go<L: Lagrangian<N>, const N: usize>(sys: &RomSystem<L, N>, sc: &Scenario, sink: &mut dyn Sink) -> std::io::Result<(RunStats, Outcome)> {
+fn go<L: Lagrangian<N>, const N: usize>(
+    sys: &RomSystem<L, N>,
+    sc: &Scenario,
+    sink: &mut dyn Sink,
+) -> std::io::Result<(RunStats, Outcome)> {
     let (q, v) = sys.model.from_polar(&sc.initial);
-    let schedule = Schedule { duration: sc.duration, sample_rate: sc.sample_rate };
+    let schedule = Schedule {
+        duration: sc.duration,
+        sample_rate: sc.sample_rate,
+    };
     simulate(sys, Phase { q, v }, &sc.integrator, schedule, sink)
 }
 
@@ -48,12 +59,38 @@ pub fn run_into(sc: &Scenario, sink: &mut dyn Sink) -> std::io::Result<RunReport
     let start = std::time::Instant::now();
     let p = sc.params;
     let (stats, outcome) = match sc.model {
-        ModelKind::Melakhessou4 => go(&system(sc, TwoSection { p, variant: TwoSectionVariant::Melakhessou }, 1.0), sc, sink)?,
-        ModelKind::Liao4 | ModelKind::Liao3 => go(&system(sc, TwoSection { p, variant: TwoSectionVariant::Liao }, -1.0), sc, sink)?,
+        ModelKind::Melakhessou4 => go(
+            &system(
+                sc,
+                TwoSection {
+                    p,
+                    variant: TwoSectionVariant::Melakhessou,
+                },
+                1.0,
+            ),
+            sc,
+            sink,
+        )?,
+        ModelKind::Liao4 | ModelKind::Liao3 => go(
+            &system(
+                sc,
+                TwoSection {
+                    p,
+                    variant: TwoSectionVariant::Liao,
+                },
+                -1.0,
+            ),
+            sc,
+            sink,
+        )?,
         ModelKind::Liao5 => go(&system(sc, Tilt5 { p }, -1.0), sc, sink)?,
         ModelKind::Exact4 | ModelKind::Exact3 => go(&system(sc, Cartesian { p }, -1.0), sc, sink)?,
     };
-    Ok(RunReport { outcome, stats, wall_time: start.elapsed().as_secs_f64() })
+    Ok(RunReport {
+        outcome,
+        stats,
+        wall_time: start.elapsed().as_secs_f64(),
+    })
 }
 
 /// The content of `summary.json`.
@@ -112,7 +149,11 @@ impl Settings {
 }
 
 /// Runs a scenario and writes `samples.csv` and `summary.json` into `dir`.
-pub fn run_to_dir(sc: &Scenario, dir: &Path, extra: Option<&mut dyn Sink>) -> std::io::Result<(RunReport, Option<Statistics>)> {
+pub fn run_to_dir(
+    sc: &Scenario,
+    dir: &Path,
+    extra: Option<&mut dyn Sink>,
+) -> std::io::Result<(RunReport, Option<Statistics>)> {
     std::fs::create_dir_all(dir)?;
     let mut csv = CsvSink::create(&dir.join("samples.csv"))?;
     let mut acc = SummaryAccumulator::new(sc.transient);

@@ -102,7 +102,11 @@ impl ModelKind {
 
     /// Scenario name.
     pub fn name(self) -> &'static str {
-        Self::ALL.iter().find(|(_, k)| *k == self).map(|(n, _)| *n).unwrap_or("?")
+        Self::ALL
+            .iter()
+            .find(|(_, k)| *k == self)
+            .map(|(n, _)| *n)
+            .unwrap_or("?")
     }
 
     /// Whether the model prescribes the stator speed (needs a speed drive).
@@ -149,7 +153,9 @@ impl Scenario {
 
 /// FNV-1a, 64 bit.
 pub fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf29ce484222325u64, |h, b| (h ^ *b as u64).wrapping_mul(0x100000001b3))
+    bytes.iter().fold(0xcbf29ce484222325u64, |h, b| {
+        (h ^ *b as u64).wrapping_mul(0x100000001b3)
+    })
 }
 
 #[derive(Debug, Deserialize)]
@@ -285,7 +291,12 @@ impl<'a> Checker<'a> {
             span = Some(v.span());
             cur = Some(v.get_ref());
         }
-        span.map(|s| self.text[..s.start.min(self.text.len())].matches('\n').count() + 1)
+        span.map(|s| {
+            self.text[..s.start.min(self.text.len())]
+                .matches('\n')
+                .count()
+                + 1
+        })
     }
 
     fn err(&self, key: &str, value: impl fmt::Display, rule: impl Into<String>) -> ScenarioError {
@@ -327,7 +338,11 @@ impl<'a> Checker<'a> {
 fn key_at(text: &str, pos: usize) -> Option<String> {
     fn walk(prefix: &str, table: &toml::de::DeTable<'_>, pos: usize) -> Option<String> {
         for (k, v) in table.iter() {
-            let key = if prefix.is_empty() { k.get_ref().to_string() } else { format!("{prefix}.{}", k.get_ref()) };
+            let key = if prefix.is_empty() {
+                k.get_ref().to_string()
+            } else {
+                format!("{prefix}.{}", k.get_ref())
+            };
             let span = v.span();
             if let toml::de::DeValue::Table(t) = v.get_ref() {
                 if let Some(found) = walk(&key, t, pos) {
@@ -353,19 +368,25 @@ pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
         rule: format!("cannot read the file: {e}"),
         line: None,
     })?;
-    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scenario".into());
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "scenario".into());
     parse(&text, &file, &stem)
 }
 
 /// The embedded default scenario.
 pub fn default_scenario() -> Scenario {
-    parse(DEFAULT_SCENARIO, "<embedded default>", "default").expect("the embedded default scenario is valid")
+    parse(DEFAULT_SCENARIO, "<embedded default>", "default")
+        .expect("the embedded default scenario is valid")
 }
 
 /// Parses and validates scenario text; `file` names it in errors, `stem` is the default name.
 pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioError> {
     let raw: RawScenario = toml::from_str(text).map_err(|e| {
-        let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+        let line = e
+            .span()
+            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
         let msg = e.message().trim().to_string();
         let key = msg
             .split('`')
@@ -373,19 +394,58 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
             .filter(|_| msg.starts_with("unknown field") || msg.starts_with("missing field"))
             .unwrap_or("")
             .to_string();
-        let key = if key.is_empty() { e.span().and_then(|sp| key_at(text, sp.start)).unwrap_or_default() } else { key };
-        let value = e.span().map(|sp| text[sp.start.min(text.len())..sp.end.min(text.len())].trim().to_string()).unwrap_or_default();
-        let value = if value.contains('\n') || value.len() > 60 { String::new() } else { value };
-        ScenarioError { file: file.to_string(), key, value, rule: msg, line }
+        let key = if key.is_empty() {
+            e.span()
+                .and_then(|sp| key_at(text, sp.start))
+                .unwrap_or_default()
+        } else {
+            key
+        };
+        let value = e
+            .span()
+            .map(|sp| {
+                text[sp.start.min(text.len())..sp.end.min(text.len())]
+                    .trim()
+                    .to_string()
+            })
+            .unwrap_or_default();
+        let value = if value.contains('\n') || value.len() > 60 {
+            String::new()
+        } else {
+            value
+        };
+        ScenarioError {
+            file: file.to_string(),
+            key,
+            value,
+            rule: msg,
+            line,
+        }
     })?;
-    let c = Checker { file, text, doc: toml::de::DeTable::parse(text).ok() };
+    let c = Checker {
+        file,
+        text,
+        doc: toml::de::DeTable::parse(text).ok(),
+    };
     if raw.schema != SCHEMA {
-        return Err(c.err("schema", raw.schema, format!("this drillsim reads schema {SCHEMA}")));
+        return Err(c.err(
+            "schema",
+            raw.schema,
+            format!("this drillsim reads schema {SCHEMA}"),
+        ));
     }
-    let model = ModelKind::ALL.iter().find(|(n, _)| *n == raw.model).map(|(_, k)| *k).ok_or_else(|| {
-        let names: Vec<_> = ModelKind::ALL.iter().map(|(n, _)| *n).collect();
-        c.err("model", format!("\"{}\"", raw.model), format!("unknown model; known: {}", names.join(", ")))
-    })?;
+    let model = ModelKind::ALL
+        .iter()
+        .find(|(n, _)| *n == raw.model)
+        .map(|(_, k)| *k)
+        .ok_or_else(|| {
+            let names: Vec<_> = ModelKind::ALL.iter().map(|(n, _)| *n).collect();
+            c.err(
+                "model",
+                format!("\"{}\"", raw.model),
+                format!("unknown model; known: {}", names.join(", ")),
+            )
+        })?;
     let duration = c.positive("duration", raw.duration)?;
 
     // Rig.
@@ -393,17 +453,26 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
     let base = match &r.table {
         Some(name) => table(name).map(|t| t.params).ok_or_else(|| {
             let names: Vec<_> = TABLES.iter().map(|t| t.name).collect();
-            c.err("rig.table", format!("\"{name}\""), format!("unknown table; shipped: {}", names.join(", ")))
+            c.err(
+                "rig.table",
+                format!("\"{name}\""),
+                format!("unknown table; shipped: {}", names.join(", ")),
+            )
         })?,
         None => crate::params::TABLE_3_3.params,
     };
     let mut p = base;
-    let set = |slot: &mut f64, key: &str, v: Option<f64>, strict: bool| -> Result<(), ScenarioError> {
-        if let Some(x) = v {
-            *slot = if strict { c.positive(key, x)? } else { c.non_negative(key, x)? };
-        }
-        Ok(())
-    };
+    let set =
+        |slot: &mut f64, key: &str, v: Option<f64>, strict: bool| -> Result<(), ScenarioError> {
+            if let Some(x) = v {
+                *slot = if strict {
+                    c.positive(key, x)?
+                } else {
+                    c.non_negative(key, x)?
+                };
+            }
+            Ok(())
+        };
     set(&mut p.m, "rig.m", r.m, true)?;
     set(&mut p.m_b, "rig.m_b", r.m_b, false)?;
     set(&mut p.e, "rig.e", r.e, false)?;
@@ -414,17 +483,35 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
     set(&mut p.k_t, "rig.k_t", r.k_t, true)?;
     set(&mut p.k_tor, "rig.k_tor", r.k_tor, true)?;
     set(&mut p.k_p, "rig.k_p", r.k_p, true)?;
-    set(&mut p.shell_diameter, "rig.shell_diameter", r.shell_diameter, true)?;
-    set(&mut p.rotor_diameter, "rig.rotor_diameter", r.rotor_diameter, true)?;
+    set(
+        &mut p.shell_diameter,
+        "rig.shell_diameter",
+        r.shell_diameter,
+        true,
+    )?;
+    set(
+        &mut p.rotor_diameter,
+        "rig.rotor_diameter",
+        r.rotor_diameter,
+        true,
+    )?;
     set(&mut p.rho0, "rig.rho0", r.rho0, false)?;
     set(&mut p.c_r, "rig.c_r", r.c_r, false)?;
     set(&mut p.c_t, "rig.c_t", r.c_t, false)?;
     set(&mut p.c_tor, "rig.c_tor", r.c_tor, false)?;
     if p.rotor_diameter >= p.shell_diameter {
-        let key = if r.rotor_diameter.is_some() { "rig.rotor_diameter" } else { "rig.shell_diameter" };
+        let key = if r.rotor_diameter.is_some() {
+            "rig.rotor_diameter"
+        } else {
+            "rig.shell_diameter"
+        };
         return Err(c.err(
             key,
-            if key == "rig.rotor_diameter" { p.rotor_diameter } else { p.shell_diameter },
+            if key == "rig.rotor_diameter" {
+                p.rotor_diameter
+            } else {
+                p.shell_diameter
+            },
             format!(
                 "the rotor (d = {} m) must be smaller than the shell's inner diameter (D = {} m)",
                 p.rotor_diameter, p.shell_diameter
@@ -432,10 +519,24 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
         ));
     }
     if p.e > p.rotor_radius() {
-        return Err(c.err("rig.e", p.e, format!("the unbalanced mass must sit on the rotor: e <= d/2 = {} m", p.rotor_radius())));
+        return Err(c.err(
+            "rig.e",
+            p.e,
+            format!(
+                "the unbalanced mass must sit on the rotor: e <= d/2 = {} m",
+                p.rotor_radius()
+            ),
+        ));
     }
     if p.rho0 >= 0.5 * p.shell_diameter {
-        return Err(c.err("rig.rho0", p.rho0, format!("the rest position must be inside the shell: rho0 < D/2 = {} m", 0.5 * p.shell_diameter)));
+        return Err(c.err(
+            "rig.rho0",
+            p.rho0,
+            format!(
+                "the rest position must be inside the shell: rho0 < D/2 = {} m",
+                0.5 * p.shell_diameter
+            ),
+        ));
     }
 
     // Contact.
@@ -448,7 +549,11 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
     let pair = match &k.pair {
         Some(name) => Some(friction_pair(name).ok_or_else(|| {
             let names: Vec<_> = FRICTION_PAIRS.iter().map(|p| p.name).collect();
-            c.err("contact.pair", format!("\"{name}\""), format!("unknown friction pair; known: {}", names.join(", ")))
+            c.err(
+                "contact.pair",
+                format!("\"{name}\""),
+                format!("unknown friction pair; known: {}", names.join(", ")),
+            )
         })?),
         None => None,
     };
@@ -461,14 +566,25 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
             ("v_zero", k.v_zero.is_some()),
         ] {
             if given && !allowed.contains(&key) {
-                return Err(c.err(&format!("contact.{key}"), "", format!("not a parameter of the `{law_name}` law (it takes {})", allowed.join(", "))));
+                return Err(c.err(
+                    &format!("contact.{key}"),
+                    "",
+                    format!(
+                        "not a parameter of the `{law_name}` law (it takes {})",
+                        allowed.join(", ")
+                    ),
+                ));
             }
         }
         Ok(())
     };
     let mu_or_pair = |key: &str| -> Result<f64, ScenarioError> {
         match (k.mu, pair) {
-            (Some(_), Some(_)) => Err(c.err("contact.mu", k.mu.unwrap(), "give either `mu` or `pair`, not both")),
+            (Some(_), Some(_)) => Err(c.err(
+                "contact.mu",
+                k.mu.unwrap(),
+                "give either `mu` or `pair`, not both",
+            )),
             (Some(mu), None) => c.non_negative(key, mu),
             (None, Some(p)) => Ok(p.mu_k),
             (None, None) => Err(c.err(key, "", "missing: give `mu` or a friction `pair`")),
@@ -478,13 +594,34 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
         "switch" => {
             only(&["mu_s", "mu_k"])?;
             let (mu_s, mu_k) = match (k.mu_s, k.mu_k, pair) {
-                (Some(s), Some(kk), None) => (c.non_negative("contact.mu_s", s)?, c.non_negative("contact.mu_k", kk)?),
+                (Some(s), Some(kk), None) => (
+                    c.non_negative("contact.mu_s", s)?,
+                    c.non_negative("contact.mu_k", kk)?,
+                ),
                 (None, None, Some(p)) => (p.mu_s, p.mu_k),
-                (_, _, Some(_)) => return Err(c.err("contact.pair", "", "give either `pair` or `mu_s` and `mu_k`, not both")),
-                _ => return Err(c.err("contact.mu_s", "", "the switch law needs `mu_s` and `mu_k` (or a `pair`)")),
+                (_, _, Some(_)) => {
+                    return Err(c.err(
+                        "contact.pair",
+                        "",
+                        "give either `pair` or `mu_s` and `mu_k`, not both",
+                    ))
+                }
+                _ => {
+                    return Err(c.err(
+                        "contact.mu_s",
+                        "",
+                        "the switch law needs `mu_s` and `mu_k` (or a `pair`)",
+                    ))
+                }
             };
             if mu_s < mu_k {
-                return Err(c.err("contact.mu_s", mu_s, format!("the static coefficient must be at least the kinetic one (mu_k = {mu_k})")));
+                return Err(c.err(
+                    "contact.mu_s",
+                    mu_s,
+                    format!(
+                        "the static coefficient must be at least the kinetic one (mu_k = {mu_k})"
+                    ),
+                ));
             }
             FrictionLaw::Switch { mu_s, mu_k }
         }
@@ -503,20 +640,48 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
             let v_eps = c.positive("contact.v_eps", k.v_eps.unwrap_or(1e-3))?;
             FrictionLaw::Regularized { mu, v_eps }
         }
-        other => return Err(c.err("contact.law", format!("\"{other}\""), "unknown law; known: switch, paper, regularized")),
+        other => {
+            return Err(c.err(
+                "contact.law",
+                format!("\"{other}\""),
+                "unknown law; known: switch, paper, regularized",
+            ))
+        }
     };
-    let law = ContactLaw { k_p: p.k_p, c_p: damping, friction };
+    let law = ContactLaw {
+        k_p: p.k_p,
+        c_p: damping,
+        friction,
+    };
 
     // Drive.
     let d = &raw.drive;
-    let given: Vec<&str> = [("speed_rpm", d.speed_rpm.is_some()), ("torque", d.torque.is_some()), ("ramp", d.ramp.is_some())]
-        .iter()
-        .filter(|(_, g)| *g)
-        .map(|(n, _)| *n)
-        .collect();
+    let given: Vec<&str> = [
+        ("speed_rpm", d.speed_rpm.is_some()),
+        ("torque", d.torque.is_some()),
+        ("ramp", d.ramp.is_some()),
+    ]
+    .iter()
+    .filter(|(_, g)| *g)
+    .map(|(n, _)| *n)
+    .collect();
     if given.len() != 1 {
-        let key = given.get(1).map(|k| format!("drive.{k}")).unwrap_or_else(|| "drive".into());
-        return Err(c.err(&key, "", format!("set exactly one of speed_rpm, torque, ramp (given: {})", if given.is_empty() { "none".into() } else { given.join(", ") })));
+        let key = given
+            .get(1)
+            .map(|k| format!("drive.{k}"))
+            .unwrap_or_else(|| "drive".into());
+        return Err(c.err(
+            &key,
+            "",
+            format!(
+                "set exactly one of speed_rpm, torque, ramp (given: {})",
+                if given.is_empty() {
+                    "none".into()
+                } else {
+                    given.join(", ")
+                }
+            ),
+        ));
     }
     let drive = if let Some(s) = d.speed_rpm {
         Drive::constant_speed(rpm(c.finite("drive.speed_rpm", s)?))
@@ -533,7 +698,13 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
     let speed_drive = matches!(drive, Drive::Speed { .. });
     if model.speed_driven() != speed_drive {
         let (key, rule) = if model.speed_driven() {
-            (format!("drive.{}", given[0]), format!("`{}` prescribes the stator speed: use `speed_rpm` or `ramp`", model.name()))
+            (
+                format!("drive.{}", given[0]),
+                format!(
+                    "`{}` prescribes the stator speed: use `speed_rpm` or `ramp`",
+                    model.name()
+                ),
+            )
         } else {
             (format!("drive.{}", given[0]), format!("`{}` is torque driven: use `torque` (or the speed-driven variant rom.liao3 / rom.exact3)", model.name()))
         };
@@ -553,22 +724,43 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
         None => p.rho0,
     };
     if rho - p.clearance() > p.clearance() {
-        return Err(c.err("initial.rho", rho, format!("starts deeper in the shell than the clearance (delta = {} m)", p.clearance())));
+        return Err(c.err(
+            "initial.rho",
+            rho,
+            format!(
+                "starts deeper in the shell than the clearance (delta = {} m)",
+                p.clearance()
+            ),
+        ));
     }
-    if model == ModelKind::Exact3 || model == ModelKind::Exact4 {
-        if rho == 0.0 {
-            return Err(c.err("initial.rho", rho, "the Cartesian models need rho > 0 to define the whirl angle at t = 0"));
+    if (model == ModelKind::Exact3 || model == ModelKind::Exact4) && rho == 0.0 {
+        {
+            return Err(c.err(
+                "initial.rho",
+                rho,
+                "the Cartesian models need rho > 0 to define the whirl angle at t = 0",
+            ));
         }
     }
     let omega0 = drive.speed(0.0);
     if let (Some(w), Some(td)) = (omega0, i.theta_dot) {
         if (td - w).abs() > 1e-12 * w.abs().max(1.0) {
-            return Err(c.err("initial.theta_dot", td, format!("the speed drive prescribes theta_dot(0) = {w} rad/s; leave it out")));
+            return Err(c.err(
+                "initial.theta_dot",
+                td,
+                format!("the speed drive prescribes theta_dot(0) = {w} rad/s; leave it out"),
+            ));
         }
     }
-    if i.psi.is_some_and(|x| x != 0.0) || i.psi_dot.is_some_and(|x| x != 0.0) {
-        if model != ModelKind::Liao5 {
-            return Err(c.err("initial.psi", i.psi.unwrap_or(0.0), format!("`{}` has no tilt coordinate", model.name())));
+    if (i.psi.is_some_and(|x| x != 0.0) || i.psi_dot.is_some_and(|x| x != 0.0))
+        && model != ModelKind::Liao5
+    {
+        {
+            return Err(c.err(
+                "initial.psi",
+                i.psi.unwrap_or(0.0),
+                format!("`{}` has no tilt coordinate", model.name()),
+            ));
         }
     }
     let theta_dot = omega0.unwrap_or(g("initial.theta_dot", i.theta_dot, 0.0)?);
@@ -590,8 +782,12 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
     let method_name = it.method.as_deref().unwrap_or("dop853");
     let method = match method_name {
         "dop853" => {
-            if it.dt.is_some() {
-                return Err(c.err("integrator.dt", it.dt.unwrap(), "`dt` is for method = \"rk4\"; dop853 takes rtol, atol, max_step"));
+            if let Some(dt) = it.dt {
+                return Err(c.err(
+                    "integrator.dt",
+                    dt,
+                    "`dt` is for method = \"rk4\"; dop853 takes rtol, atol, max_step",
+                ));
             }
             Method::Dop853 {
                 rtol: c.positive("integrator.rtol", it.rtol.unwrap_or(1e-8))?,
@@ -600,20 +796,41 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
             }
         }
         "rk4" => {
-            for (key, v) in [("rtol", it.rtol), ("atol", it.atol), ("max_step", it.max_step)] {
+            for (key, v) in [
+                ("rtol", it.rtol),
+                ("atol", it.atol),
+                ("max_step", it.max_step),
+            ] {
                 if let Some(x) = v {
-                    return Err(c.err(&format!("integrator.{key}"), x, "not a setting of the fixed-step rk4 method (it takes dt)"));
+                    return Err(c.err(
+                        &format!("integrator.{key}"),
+                        x,
+                        "not a setting of the fixed-step rk4 method (it takes dt)",
+                    ));
                 }
             }
             let dt = c.positive("integrator.dt", it.dt.unwrap_or(1e-4))?;
             if dt >= duration {
-                return Err(c.err("integrator.dt", dt, format!("must be shorter than the duration ({duration} s)")));
+                return Err(c.err(
+                    "integrator.dt",
+                    dt,
+                    format!("must be shorter than the duration ({duration} s)"),
+                ));
             }
             Method::Rk4 { dt }
         }
-        other => return Err(c.err("integrator.method", format!("\"{other}\""), "unknown method; known: dop853, rk4")),
+        other => {
+            return Err(c.err(
+                "integrator.method",
+                format!("\"{other}\""),
+                "unknown method; known: dop853, rk4",
+            ))
+        }
     };
-    let integrator = Integrator { method, locate_events: it.locate_events.unwrap_or(true) };
+    let integrator = Integrator {
+        method,
+        locate_events: it.locate_events.unwrap_or(true),
+    };
     let o = &raw.output;
     let sample_rate = c.positive("output.sample_rate", o.sample_rate.unwrap_or(200.0))?;
     if let Method::Rk4 { dt } = method {
@@ -622,11 +839,22 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
         }
     }
     if sample_rate * duration < 1.0 {
-        return Err(c.err("output.sample_rate", sample_rate, format!("gives less than one sample over the duration ({duration} s)")));
+        return Err(c.err(
+            "output.sample_rate",
+            sample_rate,
+            format!("gives less than one sample over the duration ({duration} s)"),
+        ));
     }
-    let transient = c.non_negative("output.transient", o.transient.unwrap_or((0.5 * duration).min(10.0)))?;
+    let transient = c.non_negative(
+        "output.transient",
+        o.transient.unwrap_or((0.5 * duration).min(10.0)),
+    )?;
     if transient >= duration {
-        return Err(c.err("output.transient", transient, format!("must be shorter than the duration ({duration} s)")));
+        return Err(c.err(
+            "output.transient",
+            transient,
+            format!("must be shorter than the duration ({duration} s)"),
+        ));
     }
     Ok(Scenario {
         source: file.to_string(),

@@ -38,13 +38,21 @@ fn refused(text: &str, expect: &[&str]) {
             cmd.arg("--out").arg(d.join("out"));
         }
         let out = cmd.output().unwrap();
-        assert_eq!(out.status.code(), Some(2), "{sub}: {}", String::from_utf8_lossy(&out.stderr));
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{sub}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains("bad.toml"), "names the file: {err}");
         for e in expect {
             assert!(err.contains(e), "expected `{e}` in: {err}");
         }
-        assert!(!d.join("out").exists(), "nothing may be written for a refused scenario");
+        assert!(
+            !d.join("out").exists(),
+            "nothing may be written for a refused scenario"
+        );
     }
 }
 
@@ -54,22 +62,52 @@ fn good_scenario_checks() {
     let f = d.join("good.toml");
     std::fs::write(&f, GOOD).unwrap();
     let out = drillsim().arg("check").arg(&f).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 #[test]
 fn bad_input_is_refused_with_key_value_rule_and_line() {
-    refused(&GOOD.replace("m = 0.708", "m = 0.708\nmass_of_moon = 1.0"), &["mass_of_moon", ":7:"]);
-    refused(&GOOD.replace("m = 0.708", "m = \"heavy\""), &["rig.m", ":6:"]);
+    refused(
+        &GOOD.replace("m = 0.708", "m = 0.708\nmass_of_moon = 1.0"),
+        &["mass_of_moon", ":7:"],
+    );
+    refused(
+        &GOOD.replace("m = 0.708", "m = \"heavy\""),
+        &["rig.m", ":6:"],
+    );
     refused(&GOOD.replace("duration = 2.0\n", ""), &["duration"]);
-    refused(&GOOD.replace("m = 0.708", "m = -1.0"), &["rig.m", "-1", "> 0", ":6:"]);
+    refused(
+        &GOOD.replace("m = 0.708", "m = -1.0"),
+        &["rig.m", "-1", "> 0", ":6:"],
+    );
     refused(&GOOD.replace("m = 0.708", "k_r = 0.0"), &["rig.k_r", "> 0"]);
-    refused(&GOOD.replace("m = 0.708", "rotor_diameter = 0.2"), &["rig.rotor_diameter", "smaller"]);
+    refused(
+        &GOOD.replace("m = 0.708", "rotor_diameter = 0.2"),
+        &["rig.rotor_diameter", "smaller"],
+    );
     refused(&GOOD.replace("m = 0.708", "e = 0.1"), &["rig.e", "d/2"]);
-    refused(&GOOD.replace("duration = 2.0", "duration = 0.0"), &["duration", "> 0", ":3:"]);
-    refused(&GOOD.replace("torque = 0.0205", "torque = 0.0205\nspeed_rpm = 50.0"), &["drive", "exactly one"]);
-    refused(&format!("{GOOD}[integrator]\nmethod = \"rk4\"\ndt = 1e-3\n[output]\nsample_rate = 5000.0\n"), &["output.sample_rate", "rk4"]);
-    refused(&GOOD.replace("model = \"rom.liao4\"", "model = \"rom.liao3\""), &["drive.torque", "speed"]);
+    refused(
+        &GOOD.replace("duration = 2.0", "duration = 0.0"),
+        &["duration", "> 0", ":3:"],
+    );
+    refused(
+        &GOOD.replace("torque = 0.0205", "torque = 0.0205\nspeed_rpm = 50.0"),
+        &["drive", "exactly one"],
+    );
+    refused(
+        &format!(
+            "{GOOD}[integrator]\nmethod = \"rk4\"\ndt = 1e-3\n[output]\nsample_rate = 5000.0\n"
+        ),
+        &["output.sample_rate", "rk4"],
+    );
+    refused(
+        &GOOD.replace("model = \"rom.liao4\"", "model = \"rom.liao3\""),
+        &["drive.torque", "speed"],
+    );
     refused(&GOOD.replace("schema = 1", "schema = 7"), &["schema"]);
 }
 
@@ -77,7 +115,9 @@ fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
     let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows: Vec<Vec<String>> = lines.map(|l| l.split(',').map(String::from).collect()).collect();
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
     (header, rows)
 }
 
@@ -86,18 +126,38 @@ fn run_writes_samples_and_summary() {
     let d = tmpdir("run");
     let f = d.join("good.toml");
     std::fs::write(&f, GOOD).unwrap();
-    let out = drillsim().arg("run").arg(&f).arg("--out").arg(d.join("o")).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = drillsim()
+        .arg("run")
+        .arg(&f)
+        .arg("--out")
+        .arg(d.join("o"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let (header, rows) = read_csv(&d.join("o/samples.csv"));
     assert_eq!(header[0], "t");
     assert_eq!(rows.len(), 401, "2 s at 200 samples/s plus t = 0");
     assert!(rows.iter().all(|r| r.len() == header.len()));
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("o/summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("o/summary.json")).unwrap()).unwrap();
     assert_eq!(summary["model"], "rom.liao4");
     assert_eq!(summary["run"]["outcome"]["status"], "completed");
     assert!(summary["statistics"]["rho_max"].as_f64().unwrap() > 0.0);
     assert_eq!(summary["scenario_hash"].as_str().unwrap().len(), 16);
-    let leftovers: Vec<_> = std::fs::read_dir(d.join("o")).unwrap().filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == "tmp")).collect();
+    let leftovers: Vec<_> = std::fs::read_dir(d.join("o"))
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "tmp")
+        })
+        .collect();
     assert!(leftovers.is_empty());
 }
 
@@ -128,14 +188,24 @@ sample_rate = 1000.0
     let d = tmpdir("div");
     let f = d.join("div.toml");
     std::fs::write(&f, text).unwrap();
-    let out = drillsim().arg("run").arg(&f).arg("--out").arg(d.join("o")).output().unwrap();
+    let out = drillsim()
+        .arg("run")
+        .arg(&f)
+        .arg("--out")
+        .arg(d.join("o"))
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(err.contains("diverged at t ="), "{err}");
     let (header, rows) = read_csv(&d.join("o/samples.csv"));
     assert!(!rows.is_empty() && rows.len() < 5001);
-    assert!(rows.iter().all(|r| r.len() == header.len()), "every row whole");
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("o/summary.json")).unwrap()).unwrap();
+    assert!(
+        rows.iter().all(|r| r.len() == header.len()),
+        "every row whole"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("o/summary.json")).unwrap()).unwrap();
     assert_eq!(summary["run"]["outcome"]["status"], "diverged");
 }
 
@@ -150,9 +220,24 @@ fn every_shipped_scenario_runs() {
             continue;
         }
         let text = std::fs::read_to_string(&path).unwrap();
-        assert!(text.starts_with('#'), "{} must start with a comment saying what it reproduces", path.display());
-        let out = drillsim().arg("run").arg(&path).arg("--out").arg(out_root.join(path.file_stem().unwrap())).output().unwrap();
-        assert!(out.status.success(), "{}: {}", path.display(), String::from_utf8_lossy(&out.stderr));
+        assert!(
+            text.starts_with('#'),
+            "{} must start with a comment saying what it reproduces",
+            path.display()
+        );
+        let out = drillsim()
+            .arg("run")
+            .arg(&path)
+            .arg("--out")
+            .arg(out_root.join(path.file_stem().unwrap()))
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}: {}",
+            path.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
         n += 1;
     }
     assert!(n >= 16, "{n} scenarios");

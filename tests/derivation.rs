@@ -8,7 +8,9 @@ use drillsim::rom::models::{Cartesian, TwoSection, TwoSectionVariant};
 use drillsim::rom::{Eom, Lagrangian};
 
 fn lcg(seed: &mut u64) -> f64 {
-    *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    *seed = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     ((*seed >> 11) as f64) / ((1u64 << 53) as f64)
 }
 
@@ -22,15 +24,28 @@ fn damped(mut p: drillsim::params::RomParams) -> drillsim::params::RomParams {
 fn close(a: &Eom<4>, b: &Eom<4>, scale_m: f64, scale_f: f64) {
     for i in 0..4 {
         for j in 0..4 {
-            assert!((a.mass[i][j] - b.mass[i][j]).abs() <= 1e-12 * scale_m, "M[{i}][{j}] {} vs {}", a.mass[i][j], b.mass[i][j]);
+            assert!(
+                (a.mass[i][j] - b.mass[i][j]).abs() <= 1e-12 * scale_m,
+                "M[{i}][{j}] {} vs {}",
+                a.mass[i][j],
+                b.mass[i][j]
+            );
         }
-        assert!((a.force[i] - b.force[i]).abs() <= 1e-10 * scale_f, "f[{i}] {} vs {}", a.force[i], b.force[i]);
+        assert!(
+            (a.force[i] - b.force[i]).abs() <= 1e-10 * scale_f,
+            "f[{i}] {} vs {}",
+            a.force[i],
+            b.force[i]
+        );
     }
 }
 
 fn random_state(seed: &mut u64, rho_scale: f64) -> ([f64; 4], [f64; 4]) {
     let mut r = |a: f64| (lcg(seed) - 0.5) * 2.0 * a;
-    ([rho_scale * (1.0 + r(0.9)), r(10.0), r(3.0), r(10.0)], [r(0.5), r(20.0), r(20.0), r(30.0)])
+    (
+        [rho_scale * (1.0 + r(0.9)), r(10.0), r(3.0), r(10.0)],
+        [r(0.5), r(20.0), r(20.0), r(30.0)],
+    )
 }
 
 #[test]
@@ -48,7 +63,10 @@ fn closed_forms_match_automatic_differentiation() {
                 close(&fast, &auto, p.i1 + p.m, sf);
                 let g1 = m.contact_geometry(&q, &v);
                 let g2 = ad::contact_geometry(&m, &q, &v);
-                assert!((g1.slip - g2.slip).abs() < 1e-12 && (g1.slip_bias - g2.slip_bias).abs() < 1e-10);
+                assert!(
+                    (g1.slip - g2.slip).abs() < 1e-12
+                        && (g1.slip_bias - g2.slip_bias).abs() < 1e-10
+                );
             }
         }
         let m = Cartesian { p };
@@ -66,7 +84,12 @@ fn closed_forms_match_automatic_differentiation() {
 /// The printed modified model, eqs. 3.12-3.15 and the matrix 3.18, with the
 /// typos corrected (`K_t rho phi^2` in 3.12, `K_t rho phi` in 3.14), written
 /// out here independently of the crate's energies.
-fn printed_residual(p: &drillsim::params::RomParams, q: &[f64; 4], v: &[f64; 4], a: &[f64; 4]) -> [f64; 4] {
+fn printed_residual(
+    p: &drillsim::params::RomParams,
+    q: &[f64; 4],
+    v: &[f64; 4],
+    a: &[f64; 4],
+) -> [f64; 4] {
     let (mt, mb, e) = (p.m + p.m_b, p.m_b, p.e);
     let [rho, th, ph, al] = *q;
     let [rd, thd, phd, ald] = *v;
@@ -75,17 +98,30 @@ fn printed_residual(p: &drillsim::params::RomParams, q: &[f64; 4], v: &[f64; 4],
     let w = thd + phd;
     let wd = thdd + phdd;
     [
-        mt * rdd - mt * rho * w * w + p.k_r * (rho - p.rho0) + p.k_t * rho * ph * ph - e * mb * (aldd * b.sin() + ald * ald * b.cos()),
-        p.i1 * thdd + mt * rho * rho * wd + 2.0 * mt * rho * rd * w - p.k_tor * (al - th) - e * mb * rho * (ald * ald * b.sin() - aldd * b.cos()),
-        mt * rho * wd + 2.0 * mt * rd * w + p.k_t * rho * ph - e * mb * (ald * ald * b.sin() - aldd * b.cos()),
-        (p.i2 + mb * e * e) * aldd + p.k_tor * (al - th) + e * mb * (-rdd * b.sin() + rho * wd * b.cos() + rho * w * w * b.sin() + 2.0 * rd * w * b.cos()),
+        mt * rdd - mt * rho * w * w + p.k_r * (rho - p.rho0) + p.k_t * rho * ph * ph
+            - e * mb * (aldd * b.sin() + ald * ald * b.cos()),
+        p.i1 * thdd + mt * rho * rho * wd + 2.0 * mt * rho * rd * w
+            - p.k_tor * (al - th)
+            - e * mb * rho * (ald * ald * b.sin() - aldd * b.cos()),
+        mt * rho * wd + 2.0 * mt * rd * w + p.k_t * rho * ph
+            - e * mb * (ald * ald * b.sin() - aldd * b.cos()),
+        (p.i2 + mb * e * e) * aldd
+            + p.k_tor * (al - th)
+            + e * mb
+                * (-rdd * b.sin()
+                    + rho * wd * b.cos()
+                    + rho * w * w * b.sin()
+                    + 2.0 * rd * w * b.cos()),
     ]
 }
 
 #[test]
 fn derived_modified_model_satisfies_the_printed_equations() {
     let p = TABLE_3_3.params;
-    let m = TwoSection { p, variant: TwoSectionVariant::Liao };
+    let m = TwoSection {
+        p,
+        variant: TwoSectionVariant::Liao,
+    };
     let mut seed = 5;
     for _ in 0..1000 {
         let (q, v) = random_state(&mut seed, p.rho0);
@@ -113,7 +149,10 @@ fn printed_radial_equation_as_printed_is_wrong() {
     // 3.12 prints K_t rho phidot^2 where the potential 1/2 K_t (rho phi)^2 gives K_t rho phi^2:
     // with phi' = 0 and phi != 0 the derived radial force contains -K_t rho phi^2.
     let p = TABLE_3_3.params;
-    let m = TwoSection { p, variant: TwoSectionVariant::Liao };
+    let m = TwoSection {
+        p,
+        variant: TwoSectionVariant::Liao,
+    };
     let q = [p.rho0, 0.0, 0.5, 0.0];
     let v = [0.0; 4];
     let f = ad::equations_of_motion(&m, &q, &v).force;
@@ -124,12 +163,20 @@ fn printed_radial_equation_as_printed_is_wrong() {
 fn exact_potential_agrees_with_the_dissertation_to_second_order() {
     let mut p = TABLE_3_3.params;
     p.k_t = p.k_r;
-    let liao = TwoSection { p, variant: TwoSectionVariant::Liao };
+    let liao = TwoSection {
+        p,
+        variant: TwoSectionVariant::Liao,
+    };
     let exact = Cartesian { p };
     // U_exact - U_liao must vanish faster than eps^2 (it is O(eps^3)).
     let diff = |eps: f64| {
         let (dr, phi) = (eps * p.rho0, eps);
-        let polar = drillsim::rom::PolarState { rho: p.rho0 + dr, theta: 0.3, phi, ..Default::default() };
+        let polar = drillsim::rom::PolarState {
+            rho: p.rho0 + dr,
+            theta: 0.3,
+            phi,
+            ..Default::default()
+        };
         let (ql, _) = liao.from_polar(&polar);
         let (qe, _) = exact.from_polar(&polar);
         (exact.potential_energy(&qe) - liao.potential_energy(&ql)).abs()

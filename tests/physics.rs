@@ -20,7 +20,10 @@ fn run(sc: &Scenario) -> Memory {
 
 fn energy_drift(m: &Memory) -> f64 {
     let e0 = m.samples[0].energy;
-    m.samples.iter().map(|s| ((s.energy - e0) / e0).abs()).fold(0.0, f64::max)
+    m.samples
+        .iter()
+        .map(|s| ((s.energy - e0) / e0).abs())
+        .fold(0.0, f64::max)
 }
 
 #[test]
@@ -53,8 +56,15 @@ sample_rate = 100.0
 "#
         ));
         let m = run(&sc);
-        let contacts = m.samples.iter().filter(|s| s.state != ContactState::Free).count();
-        assert!(contacts > 10, "{model}: the test must exercise the contact ({contacts} samples)");
+        let contacts = m
+            .samples
+            .iter()
+            .filter(|s| s.state != ContactState::Free)
+            .count();
+        assert!(
+            contacts > 10,
+            "{model}: the test must exercise the contact ({contacts} samples)"
+        );
         let drift = energy_drift(&m);
         assert!(drift < 1e-6, "{model}: relative energy drift {drift:e}");
     }
@@ -89,8 +99,17 @@ alpha = 0.3
         let delta = p.clearance();
         let expected = drillsim::eigen::equilibrium_rho(p.k_r, p.rho0, p.k_p, delta, contact);
         let last = m.samples.last().unwrap();
-        assert!((last.rho - expected).abs() < 1e-7, "rho {} expected {expected}", last.rho);
-        assert!(last.phi.abs() < 1e-5 && (last.alpha - last.theta).abs() < 1e-5, "phi {} twist {}", last.phi, last.twist());
+        assert!(
+            (last.rho - expected).abs() < 1e-7,
+            "rho {} expected {expected}",
+            last.rho
+        );
+        assert!(
+            last.phi.abs() < 1e-5 && (last.alpha - last.theta).abs() < 1e-5,
+            "phi {} twist {}",
+            last.phi,
+            last.twist()
+        );
         assert_eq!(last.state != ContactState::Free, contact);
     }
 }
@@ -119,9 +138,18 @@ speed_rpm = 0.0
     );
     let p = sc.params;
     let r = drillsim::eigen::eigen(&sc, false);
-    let mut im: Vec<f64> = r.eigenvalues.iter().map(|e| e.1).filter(|w| *w > 0.0).collect();
+    let mut im: Vec<f64> = r
+        .eigenvalues
+        .iter()
+        .map(|e| e.1)
+        .filter(|w| *w > 0.0)
+        .collect();
     im.sort_by(f64::total_cmp);
-    let mut expect = vec![(p.k_r / p.m).sqrt(), (p.k_t / p.m).sqrt(), (p.k_tor / p.i2).sqrt()];
+    let mut expect = vec![
+        (p.k_r / p.m).sqrt(),
+        (p.k_t / p.m).sqrt(),
+        (p.k_tor / p.i2).sqrt(),
+    ];
     expect.sort_by(f64::total_cmp);
     assert_eq!(im.len(), 3, "{:?}", r.eigenvalues);
     for (a, b) in im.iter().zip(&expect) {
@@ -144,7 +172,11 @@ torque = 0.0
     let p2 = sc2.params;
     let r2 = drillsim::eigen::eigen(&sc2, false);
     let w = (p2.k_r / (p2.m + p2.m_b)).sqrt();
-    assert!(r2.eigenvalues.iter().any(|e| close_rel(e.1, w, 1e-10)), "{w} not in {:?}", r2.eigenvalues);
+    assert!(
+        r2.eigenvalues.iter().any(|e| close_rel(e.1, w, 1e-10)),
+        "{w} not in {:?}",
+        r2.eigenvalues
+    );
     // The two-inertia torsion mode with the stator free and no imbalance: sqrt(K_tor (1/I1 + 1/I2))
     // appears when the rotor sits on the axis (rho0 -> 0 decouples phi).
 }
@@ -184,12 +216,18 @@ transient = 0.0
     }
     let period = (crossings.last().unwrap() - crossings[0]) / (crossings.len() - 1) as f64;
     let expected = std::f64::consts::TAU / (p.k_r / p.m).sqrt();
-    assert!(close_rel(period, expected, 1e-6), "period {period} expected {expected}");
+    assert!(
+        close_rel(period, expected, 1e-6),
+        "period {period} expected {expected}"
+    );
 }
 
 #[test]
 fn exact_model_linearizes_like_the_dissertation_model() {
-    for (model_a, model_b, drive) in [("rom.liao4", "rom.exact4", "torque = 0.0"), ("rom.liao3", "rom.exact3", "speed_rpm = 0.0")] {
+    for (model_a, model_b, drive) in [
+        ("rom.liao4", "rom.exact4", "torque = 0.0"),
+        ("rom.liao3", "rom.exact3", "speed_rpm = 0.0"),
+    ] {
         let text = |m: &str| {
             format!(
                 "schema = 1\nmodel = \"{m}\"\nduration = 1.0\n[rig]\ntable = \"table-3.3\"\nm_b = 0.028\n[contact]\npair = \"rubber-aluminium\"\n[drive]\n{drive}\n"
@@ -201,12 +239,21 @@ fn exact_model_linearizes_like_the_dissertation_model() {
         // The rigid rotation (theta and alpha together) is a double zero eigenvalue, a
         // Jordan block whose computed values are ~sqrt(machine epsilon): compare the
         // oscillatory modes, and count the zeros.
-        let modes = |r: &drillsim::eigen::EigenReport| -> Vec<(f64, f64)> { r.eigenvalues.iter().copied().filter(|e| e.1.abs() > 1e-3).collect() };
+        let modes = |r: &drillsim::eigen::EigenReport| -> Vec<(f64, f64)> {
+            r.eigenvalues
+                .iter()
+                .copied()
+                .filter(|e| e.1.abs() > 1e-3)
+                .collect()
+        };
         let (ma, mb) = (modes(&a), modes(&b));
         assert_eq!(ma.len(), mb.len());
         for (x, y) in ma.iter().zip(&mb) {
             let scale = x.1.abs().max(1.0);
-            assert!((x.1 - y.1).abs() <= 1e-9 * scale && (x.0 - y.0).abs() <= 1e-9 * scale, "{model_a} {x:?} vs {model_b} {y:?}");
+            assert!(
+                (x.1 - y.1).abs() <= 1e-9 * scale && (x.0 - y.0).abs() <= 1e-9 * scale,
+                "{model_a} {x:?} vs {model_b} {y:?}"
+            );
         }
     }
 }
@@ -246,10 +293,17 @@ speed_rpm = 55.6
             cur.1 = 0;
         }
     }
-    assert!(best.1 > 100, "no sustained rolling found ({} samples)", best.1);
+    assert!(
+        best.1 > 100,
+        "no sustained rolling found ({} samples)",
+        best.1
+    );
     let (a, b) = (&m.samples[best.0], &m.samples[best.0 + best.1 - 1]);
     let ratio = (b.whirl - a.whirl) / (b.alpha - a.alpha);
-    assert!(close_rel(ratio, expected, 0.01), "whirl/spin {ratio} expected {expected}");
+    assert!(
+        close_rel(ratio, expected, 0.01),
+        "whirl/spin {ratio} expected {expected}"
+    );
     // True stick: no creep at the contact point.
     for s in &m.samples[best.0..best.0 + best.1] {
         assert!(s.v_rel.abs() < 1e-6, "creep {} m/s at t = {}", s.v_rel, s.t);

@@ -13,7 +13,11 @@ fn lift<D: Scalar, const N: usize>(x: &[f64; N]) -> [D; N] {
 }
 
 /// `M`, and `f` such that `M q'' = f` without contact and drive.
-pub fn equations_of_motion<L: Lagrangian<N>, const N: usize>(model: &L, q: &[f64; N], v: &[f64; N]) -> Eom<N> {
+pub fn equations_of_motion<L: Lagrangian<N>, const N: usize>(
+    model: &L,
+    q: &[f64; N],
+    v: &[f64; N],
+) -> Eom<N> {
     let qh: [HyperDual64; N] = lift(q);
     let mut mass = [[0.0; N]; N];
     for i in 0..N {
@@ -70,5 +74,12 @@ pub fn contact_geometry<L: Lagrangian<N>, const N: usize>(
     let slip = model.slip_velocity(&q_dir, &vd);
     let rho = model.rho(q);
     let rho_dot = grad_rho.iter().zip(v).map(|(g, w)| g * w).sum();
-    ContactGeometry { rho, rho_dot, grad_rho, slip: slip.re, slip_jacobian, slip_bias: slip.eps }
+    ContactGeometry {
+        rho,
+        rho_dot,
+        grad_rho,
+        slip: slip.re,
+        slip_jacobian,
+        slip_bias: slip.eps,
+    }
 }

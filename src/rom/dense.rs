@@ -16,22 +16,29 @@ impl<const N: usize> Lu<N> {
         let mut perm: [usize; N] = core::array::from_fn(|i| i);
         let mut singular = false;
         for k in 0..N {
-            let p = (k..N).max_by(|&i, &j| a[i][k].abs().total_cmp(&a[j][k].abs())).unwrap_or(k);
+            let p = (k..N)
+                .max_by(|&i, &j| a[i][k].abs().total_cmp(&a[j][k].abs()))
+                .unwrap_or(k);
             if a[p][k] == 0.0 || !a[p][k].is_finite() {
                 singular = true;
                 continue;
             }
             a.swap(k, p);
             perm.swap(k, p);
-            for i in k + 1..N {
-                let l = a[i][k] / a[k][k];
-                a[i][k] = l;
-                for j in k + 1..N {
-                    a[i][j] -= l * a[k][j];
+            let pivot_row = a[k];
+            for row in a.iter_mut().skip(k + 1) {
+                let l = row[k] / pivot_row[k];
+                row[k] = l;
+                for (x, p) in row.iter_mut().zip(pivot_row.iter()).skip(k + 1) {
+                    *x -= l * p;
                 }
             }
         }
-        Lu { lu: a, perm, singular }
+        Lu {
+            lu: a,
+            perm,
+            singular,
+        }
     }
 
     /// Solves `A x = b` (NaN if `A` is singular).

@@ -12,16 +12,16 @@
 //! `differential-equations` crate, the fixed-step one its classic RK4 (both
 //! with dense output), driven through a [`Solout`] that streams samples.
 
+use super::dense::{dot, Lu};
 use super::{ContactGeometry, Kinematics, Lagrangian};
 use crate::contact::{ContactLaw, ContactState, FrictionLaw};
 use crate::record::{Outcome, Sample, Sink};
 use differential_equations::interpolate::Interpolation;
 use differential_equations::ode::{solve_ode, OrdinaryNumericalMethod, ODE};
-use differential_equations::prelude::{ControlFlag, ExplicitRungeKutta, Solution, Solout};
+use differential_equations::prelude::{ControlFlag, ExplicitRungeKutta, Solout, Solution};
 use differential_equations::traits::State;
-use super::dense::{dot, Lu};
-use std::marker::PhantomData;
 use std::cell::Cell;
+use std::marker::PhantomData;
 
 /// What drives the stator.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,22 +44,36 @@ pub enum Drive {
 impl Drive {
     /// A constant speed drive.
     pub fn constant_speed(omega: f64) -> Self {
-        Drive::Speed { omega0: omega, omega1: omega, ramp_time: 0.0 }
+        Drive::Speed {
+            omega0: omega,
+            omega1: omega,
+            ramp_time: 0.0,
+        }
     }
 
     /// Prescribed stator speed at time `t`, if the drive prescribes one.
     pub fn speed(&self, t: f64) -> Option<f64> {
         match *self {
             Drive::Torque(_) => None,
-            Drive::Speed { omega0, omega1, ramp_time } => {
-                Some(if t < ramp_time { omega0 + (omega1 - omega0) * t / ramp_time } else { omega1 })
-            }
+            Drive::Speed {
+                omega0,
+                omega1,
+                ramp_time,
+            } => Some(if t < ramp_time {
+                omega0 + (omega1 - omega0) * t / ramp_time
+            } else {
+                omega1
+            }),
         }
     }
 
     fn acceleration(&self, t: f64) -> f64 {
         match *self {
-            Drive::Speed { omega0, omega1, ramp_time } if t < ramp_time => (omega1 - omega0) / ramp_time,
+            Drive::Speed {
+                omega0,
+                omega1,
+                ramp_time,
+            } if t < ramp_time => (omega1 - omega0) / ramp_time,
             _ => 0.0,
         }
     }
@@ -177,7 +191,10 @@ impl<const N: usize> State<f64> for Phase<N> {
         Self::zeros()
     }
     fn zeros() -> Self {
-        Phase { q: [0.0; N], v: [0.0; N] }
+        Phase {
+            q: [0.0; N],
+            v: [0.0; N],
+        }
     }
     fn mul_add_assign(&mut self, alpha: f64, other: &Self) {
         for i in 0..N {
@@ -263,14 +280,20 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
             jac[si] = 0.0;
         }
         let lu = Lu::new(a);
-        let with_friction = |f_t: f64| -> [f64; N] { lu.solve(&core::array::from_fn(|i| b[i] + jac[i] * f_t)) };
+        let with_friction =
+            |f_t: f64| -> [f64; N] { lu.solve(&core::array::from_fn(|i| b[i] + jac[i] * f_t)) };
         let (f_t, state, qdd) = match mode {
             Mode::Free => (0.0, ContactState::Free, lu.solve(&b)),
             Mode::Stick => {
                 let x1 = lu.solve(&b);
                 let x2 = lu.solve(&jac);
-                let lambda = -(dot(&g.slip_jacobian, &x1) + g.slip_bias) / dot(&g.slip_jacobian, &x2);
-                (lambda, ContactState::Stick, core::array::from_fn(|i| x1[i] + x2[i] * lambda))
+                let lambda =
+                    -(dot(&g.slip_jacobian, &x1) + g.slip_bias) / dot(&g.slip_jacobian, &x2);
+                (
+                    lambda,
+                    ContactState::Stick,
+                    core::array::from_fn(|i| x1[i] + x2[i] * lambda),
+                )
             }
             Mode::Slip(s) => {
                 let f_t = self.law.sliding_force(s, f_n);
@@ -294,13 +317,24 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
                 mq - (force[si] + f_t * g.slip_jacobian[si])
             }
         };
-        Evaluation { qdd, geometry: g, f_n, f_t, state, drive_torque }
+        Evaluation {
+            qdd,
+            geometry: g,
+            f_n,
+            f_t,
+            state,
+            drive_torque,
+        }
     }
 
     /// Mechanical energy `T + U + U_contact`.
     pub fn energy(&self, y: &Phase<N>, in_contact: bool) -> f64 {
         let pen = self.model.rho(&y.q) - self.clearance;
-        let contact = if in_contact { 0.5 * self.law.k_p * pen * pen } else { 0.0 };
+        let contact = if in_contact {
+            0.5 * self.law.k_p * pen * pen
+        } else {
+            0.0
+        };
         self.model.kinetic_energy(&y.q, &y.v) + self.model.potential_energy(&y.q) + contact
     }
 
@@ -379,7 +413,11 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
                 Mode::Slip(-e.f_t.signum())
             }
         };
-        let y = if next == Mode::Stick && mode != Mode::Stick { self.project_on_stick(t, y) } else { *y };
+        let y = if next == Mode::Stick && mode != Mode::Stick {
+            self.project_on_stick(t, y)
+        } else {
+            *y
+        };
         (next, y)
     }
 
@@ -402,8 +440,8 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
         }
         let scale = g.slip / denom;
         let mut out = *y;
-        for i in 0..N {
-            out.v[i] -= x[i] * scale;
+        for (vi, xi) in out.v.iter_mut().zip(x.iter()) {
+            *vi -= xi * scale;
         }
         out
     }
@@ -456,7 +494,9 @@ impl WhirlUnwrap {
     fn unwrap(&mut self, raw: f64) -> f64 {
         let out = match self.last {
             None => raw,
-            Some(last) => raw + std::f64::consts::TAU * ((last - raw) / std::f64::consts::TAU).round(),
+            Some(last) => {
+                raw + std::f64::consts::TAU * ((last - raw) / std::f64::consts::TAU).round()
+            }
         };
         self.last = Some(out);
         out
@@ -616,8 +656,14 @@ impl<L: Lagrangian<N>, const N: usize> Output<'_, L, N> {
                 break;
             }
             let tm = (ta * gb - tb * ga) / (gb - ga);
-            let tm = if tm.is_finite() && tm > ta && tm < tb { tm } else { 0.5 * (ta + tb) };
-            let Ok(ym) = interp.interpolate(tm) else { break };
+            let tm = if tm.is_finite() && tm > ta && tm < tb {
+                tm
+            } else {
+                0.5 * (ta + tb)
+            };
+            let Ok(ym) = interp.interpolate(tm) else {
+                break;
+            };
             let gm = self.sys.guards(tm, &ym, mode).value[i];
             self.evals.set(self.evals.get() + 1);
             if gm > 0.0 {
@@ -682,7 +728,12 @@ impl<L: Lagrangian<N>, const N: usize> Solout<f64, Phase<N>> for Output<'_, L, N
         for i in 0..new.n {
             if self.armed[i] && new.value[i] <= 0.0 {
                 let te = if self.locate {
-                    self.locate(i, (t_prev, self.guards.value[i]), (t_curr, new.value[i]), interp)
+                    self.locate(
+                        i,
+                        (t_prev, self.guards.value[i]),
+                        (t_curr, new.value[i]),
+                        interp,
+                    )
                 } else {
                     t_curr
                 };
@@ -702,7 +753,11 @@ impl<L: Lagrangian<N>, const N: usize> Solout<f64, Phase<N>> for Output<'_, L, N
                 ControlFlag::Continue
             }
             Some((te, i)) => {
-                let ye = if te >= t_curr { *y_curr } else { interp.interpolate(te).unwrap_or(*y_curr) };
+                let ye = if te >= t_curr {
+                    *y_curr
+                } else {
+                    interp.interpolate(te).unwrap_or(*y_curr)
+                };
                 self.emit_until(te, &ye, interp);
                 let kind = self.guards.kind[i].expect("guard kind");
                 let (next, ye) = self.sys.transition(te, &ye, mode, kind);
@@ -710,7 +765,9 @@ impl<L: Lagrangian<N>, const N: usize> Solout<f64, Phase<N>> for Output<'_, L, N
                 if (te - self.last_event_t).abs() <= 1e-12 * te.abs().max(1.0) {
                     self.events_at_same_time += 1;
                     if self.events_at_same_time > 100 {
-                        self.failure = Some(format!("mode chattering: more than 100 mode changes at t = {te}"));
+                        self.failure = Some(format!(
+                            "mode chattering: more than 100 mode changes at t = {te}"
+                        ));
                         return ControlFlag::Terminate;
                     }
                 } else {
@@ -746,7 +803,11 @@ pub fn simulate<L: Lagrangian<N>, const N: usize>(
     let mode = Cell::new(sys.initial_mode(0.0, &y0, locate));
     let evals = Cell::new(0u64);
     let last_sample = (schedule.duration * schedule.sample_rate + 1e-9).floor() as u64;
-    let field = Field { sys, mode: &mode, evals: &evals };
+    let field = Field {
+        sys,
+        mode: &mode,
+        evals: &evals,
+    };
     let mut out = Output {
         sys,
         mode: &mode,
@@ -767,8 +828,16 @@ pub fn simulate<L: Lagrangian<N>, const N: usize>(
         last_event_t: f64::NAN,
     };
     let result = match integrator.method {
-        Method::Dop853 { rtol, atol, max_step } => {
-            let mut m = ExplicitRungeKutta::dop853().rtol(rtol).atol(atol).h0(RESTART_STEP).max_steps(usize::MAX);
+        Method::Dop853 {
+            rtol,
+            atol,
+            max_step,
+        } => {
+            let mut m = ExplicitRungeKutta::dop853()
+                .rtol(rtol)
+                .atol(atol)
+                .h0(RESTART_STEP)
+                .max_steps(usize::MAX);
             if max_step > 0.0 {
                 m = m.h_max(max_step);
             }
@@ -782,8 +851,14 @@ pub fn simulate<L: Lagrangian<N>, const N: usize>(
     let mut stats = out.stats;
     stats.evaluations = evals.get();
     let outcome = match (result, out.failure.take()) {
-        (_, Some(reason)) => Outcome::Diverged { t: out.last_good.0, reason },
-        (Err(reason), None) => Outcome::Diverged { t: out.last_good.0, reason },
+        (_, Some(reason)) => Outcome::Diverged {
+            t: out.last_good.0,
+            reason,
+        },
+        (Err(reason), None) => Outcome::Diverged {
+            t: out.last_good.0,
+            reason,
+        },
         (Ok(()), None) => {
             // Make sure the final sample is out.
             let (t, y) = out.last_good;

@@ -120,6 +120,7 @@ pub trait Lagrangian<const N: usize> {
 
     /// Coordinates of a state given in the dissertation's polar terms
     /// (`rho`, `theta`, `phi`, `alpha`, `psi` and their rates).
+    #[allow(clippy::wrong_self_convention)]
     fn from_polar(&self, polar: &PolarState) -> ([f64; N], [f64; N]);
 
     /// Mass matrix and generalized forces; defaults to automatic differentiation.

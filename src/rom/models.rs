@@ -78,7 +78,9 @@ impl Lagrangian<4> for TwoSection {
         let [rho, theta, phi, alpha] = *q;
         let dr = rho - p.rho0;
         let twist = alpha - theta;
-        dr * dr * (0.5 * p.k_r) + rho * rho * phi * phi * (0.5 * p.k_t) + twist * twist * (0.5 * p.k_tor)
+        dr * dr * (0.5 * p.k_r)
+            + rho * rho * phi * phi * (0.5 * p.k_t)
+            + twist * twist * (0.5 * p.k_tor)
     }
 
     fn dissipation<D: Scalar>(&self, q: &[D; 4], v: &[D; 4]) -> D {
@@ -86,7 +88,9 @@ impl Lagrangian<4> for TwoSection {
         let rho = q[0];
         let [rho_d, theta_d, phi_d, alpha_d] = *v;
         let tw = alpha_d - theta_d;
-        rho_d * rho_d * (0.5 * p.c_r) + rho * rho * phi_d * phi_d * (0.5 * p.c_t) + tw * tw * (0.5 * p.c_tor)
+        rho_d * rho_d * (0.5 * p.c_r)
+            + rho * rho * phi_d * phi_d * (0.5 * p.c_t)
+            + tw * tw * (0.5 * p.c_tor)
     }
 
     fn rho<D: Scalar>(&self, q: &[D; 4]) -> D {
@@ -127,7 +131,10 @@ impl Lagrangian<4> for TwoSection {
     }
 
     fn from_polar(&self, s: &PolarState) -> ([f64; 4], [f64; 4]) {
-        ([s.rho, s.theta, s.phi, s.alpha], [s.rho_dot, s.theta_dot, s.phi_dot, s.alpha_dot])
+        (
+            [s.rho, s.theta, s.phi, s.alpha],
+            [s.rho_dot, s.theta_dot, s.phi_dot, s.alpha_dot],
+        )
     }
 
     /// Closed form of Lagrange's equations (hand-derived; `tests/derivation.rs`
@@ -152,7 +159,10 @@ impl Lagrangian<4> for TwoSection {
         let ad2 = alpha_d * alpha_d;
         let gyro_phi = 2.0 * ml * rho * rho_d * w - a * rho * ad2 * sb;
         let force = [
-            ml * rho * w * w + a * ad2 * cb - p.k_r * (rho - p.rho0) - p.k_t * rho * phi * phi - p.c_r * rho_d,
+            ml * rho * w * w + a * ad2 * cb
+                - p.k_r * (rho - p.rho0)
+                - p.k_t * rho * phi * phi
+                - p.c_r * rho_d,
             -gyro_phi + p.k_tor * twist + p.c_tor * twist_d,
             -gyro_phi - p.k_t * r2 * phi - p.c_t * r2 * phi_d,
             -a * (2.0 * rho_d * w * cb + rho * w * w * sb) - p.k_tor * twist - p.c_tor * twist_d,
@@ -190,7 +200,10 @@ pub struct Tilt5 {
 
 impl Tilt5 {
     fn base(&self) -> TwoSection {
-        TwoSection { p: self.p, variant: TwoSectionVariant::Liao }
+        TwoSection {
+            p: self.p,
+            variant: TwoSectionVariant::Liao,
+        }
     }
 }
 
@@ -209,7 +222,9 @@ impl Lagrangian<5> for Tilt5 {
         let v4 = [v[0], v[1], v[2], v[3]];
         let y = q[0] * (q[1] + q[2]).sin() + q[3].sin() * p.e;
         let psi_d = v[4];
-        self.base().kinetic_energy(&q4, &v4) + psi_d * psi_d * (0.5 * p.i3) + y * y * psi_d * psi_d * (0.5 * p.m_b)
+        self.base().kinetic_energy(&q4, &v4)
+            + psi_d * psi_d * (0.5 * p.i3)
+            + y * y * psi_d * psi_d * (0.5 * p.m_b)
     }
 
     fn potential_energy<D: Scalar>(&self, q: &[D; 5]) -> D {
@@ -217,7 +232,8 @@ impl Lagrangian<5> for Tilt5 {
     }
 
     fn dissipation<D: Scalar>(&self, q: &[D; 5], v: &[D; 5]) -> D {
-        self.base().dissipation(&[q[0], q[1], q[2], q[3]], &[v[0], v[1], v[2], v[3]])
+        self.base()
+            .dissipation(&[q[0], q[1], q[2], q[3]], &[v[0], v[1], v[2], v[3]])
     }
 
     fn rho<D: Scalar>(&self, q: &[D; 5]) -> D {
@@ -237,7 +253,9 @@ impl Lagrangian<5> for Tilt5 {
     }
 
     fn kinematics(&self, q: &[f64; 5], v: &[f64; 5]) -> Kinematics {
-        let mut k = self.base().kinematics(&[q[0], q[1], q[2], q[3]], &[v[0], v[1], v[2], v[3]]);
+        let mut k = self
+            .base()
+            .kinematics(&[q[0], q[1], q[2], q[3]], &[v[0], v[1], v[2], v[3]]);
         k.psi = q[4];
         k.psi_dot = v[4];
         k
@@ -336,8 +354,11 @@ impl Lagrangian<4> for Cartesian {
         let [x, y, theta, alpha] = *q;
         let [x_d, y_d, theta_d, alpha_d] = *v;
         let rho = x.hypot(y);
-        let (rho_dot, whirl_rate) =
-            if rho > 0.0 { ((x * x_d + y * y_d) / rho, (x * y_d - y * x_d) / (rho * rho)) } else { (0.0, 0.0) };
+        let (rho_dot, whirl_rate) = if rho > 0.0 {
+            ((x * x_d + y * y_d) / rho, (x * y_d - y * x_d) / (rho * rho))
+        } else {
+            (0.0, 0.0)
+        };
         Kinematics {
             x,
             y,
@@ -360,7 +381,12 @@ impl Lagrangian<4> for Cartesian {
         let (sg, cg) = g.sin_cos();
         (
             [s.rho * cg, s.rho * sg, s.theta, s.alpha],
-            [s.rho_dot * cg - s.rho * g_d * sg, s.rho_dot * sg + s.rho * g_d * cg, s.theta_dot, s.alpha_dot],
+            [
+                s.rho_dot * cg - s.rho * g_d * sg,
+                s.rho_dot * sg + s.rho * g_d * cg,
+                s.theta_dot,
+                s.alpha_dot,
+            ],
         )
     }
 

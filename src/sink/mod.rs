@@ -25,7 +25,11 @@ impl AtomicFile {
         tmp.push(".tmp");
         let tmp = PathBuf::from(tmp);
         let writer = BufWriter::with_capacity(1 << 16, File::create(&tmp)?);
-        Ok(Self { target: target.to_path_buf(), tmp, writer: Some(writer) })
+        Ok(Self {
+            target: target.to_path_buf(),
+            tmp,
+            writer: Some(writer),
+        })
     }
 
     /// The writer.

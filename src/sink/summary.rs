@@ -106,7 +106,11 @@ impl SummaryAccumulator {
             rho_max: self.rho_max,
             rho_min: self.rho_min,
             contact_fraction: self.contact as f64 / self.n as f64,
-            stick_fraction: if self.contact > 0 { self.stick as f64 / self.contact as f64 } else { 0.0 },
+            stick_fraction: if self.contact > 0 {
+                self.stick as f64 / self.contact as f64
+            } else {
+                0.0
+            },
             whirl_over_drive,
             whirl_over_spin: ratio(dw, dal),
             whirl_direction: direction,
