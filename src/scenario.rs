@@ -734,13 +734,11 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
         ));
     }
     if (model == ModelKind::Exact3 || model == ModelKind::Exact4) && rho == 0.0 {
-        {
-            return Err(c.err(
-                "initial.rho",
-                rho,
-                "the Cartesian models need rho > 0 to define the whirl angle at t = 0",
-            ));
-        }
+        return Err(c.err(
+            "initial.rho",
+            rho,
+            "the Cartesian models need rho > 0 to define the whirl angle at t = 0",
+        ));
     }
     let omega0 = drive.speed(0.0);
     if let (Some(w), Some(td)) = (omega0, i.theta_dot) {
@@ -755,13 +753,11 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
     if (i.psi.is_some_and(|x| x != 0.0) || i.psi_dot.is_some_and(|x| x != 0.0))
         && model != ModelKind::Liao5
     {
-        {
-            return Err(c.err(
-                "initial.psi",
-                i.psi.unwrap_or(0.0),
-                format!("`{}` has no tilt coordinate", model.name()),
-            ));
-        }
+        return Err(c.err(
+            "initial.psi",
+            i.psi.unwrap_or(0.0),
+            format!("`{}` has no tilt coordinate", model.name()),
+        ));
     }
     let theta_dot = omega0.unwrap_or(g("initial.theta_dot", i.theta_dot, 0.0)?);
     let initial = PolarState {

@@ -111,6 +111,21 @@ fn bad_input_is_refused_with_key_value_rule_and_line() {
     refused(&GOOD.replace("schema = 1", "schema = 7"), &["schema"]);
 }
 
+/// Writes `text` as `NAME.toml` in a fresh folder and runs it into `DIR/o`.
+fn run_file(name: &str, text: &str) -> (PathBuf, std::process::Output) {
+    let d = tmpdir(name);
+    let f = d.join(format!("{name}.toml"));
+    std::fs::write(&f, text).unwrap();
+    let out = drillsim()
+        .arg("run")
+        .arg(&f)
+        .arg("--out")
+        .arg(d.join("o"))
+        .output()
+        .unwrap();
+    (d, out)
+}
+
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
@@ -123,16 +138,7 @@ fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
 
 #[test]
 fn run_writes_samples_and_summary() {
-    let d = tmpdir("run");
-    let f = d.join("good.toml");
-    std::fs::write(&f, GOOD).unwrap();
-    let out = drillsim()
-        .arg("run")
-        .arg(&f)
-        .arg("--out")
-        .arg(d.join("o"))
-        .output()
-        .unwrap();
+    let (d, out) = run_file("run", GOOD);
     assert!(
         out.status.success(),
         "{}",
@@ -185,16 +191,7 @@ locate_events = false
 [output]
 sample_rate = 1000.0
 "#;
-    let d = tmpdir("div");
-    let f = d.join("div.toml");
-    std::fs::write(&f, text).unwrap();
-    let out = drillsim()
-        .arg("run")
-        .arg(&f)
-        .arg("--out")
-        .arg(d.join("o"))
-        .output()
-        .unwrap();
+    let (d, out) = run_file("div", text);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(err.contains("diverged at t ="), "{err}");

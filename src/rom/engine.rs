@@ -234,7 +234,7 @@ pub struct Evaluation<const N: usize> {
 }
 
 impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
-    fn paper_equilibrium(&self, t: f64, y: &Phase<N>, kin: &Kinematics) -> f64 {
+    fn paper_equilibrium(&self, kin: &Kinematics) -> f64 {
         let (i2, m, d, k_t, k_tor) = self.paper_params;
         let gamma = 2.0 * i2 / (m * d);
         let printed = match self.drive {
@@ -246,8 +246,23 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
                 (gamma * k_t * kin.rho * phi - k_tor * (kin.theta - kin.alpha)) / (0.5 * d - gamma)
             }
         };
-        let _ = (t, y);
         self.paper_sign * printed
+    }
+
+    /// Under a speed drive, replaces the stator row of the mass matrix by
+    /// `theta'' = a(t)` and takes the stator out of the friction's Jacobian.
+    fn constrain_stator(
+        &self,
+        t: f64,
+        mut mass: [[f64; N]; N],
+        mut jac: [f64; N],
+    ) -> ([[f64; N]; N], [f64; N]) {
+        if self.drive.speed(t).is_some() {
+            let si = self.model.stator_index();
+            mass[si] = core::array::from_fn(|j| if j == si { 1.0 } else { 0.0 });
+            jac[si] = 0.0;
+        }
+        (mass, jac)
     }
 
     /// Evaluates the vector field in a mode.
@@ -271,13 +286,10 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
             force[ti] += tau;
         }
         // The linear system, with the stator row replaced by theta'' = a(t) under a speed drive.
-        let mut a = eom.mass;
+        let (a, jac) = self.constrain_stator(t, eom.mass, g.slip_jacobian);
         let mut b = force;
-        let mut jac = g.slip_jacobian;
         if prescribed {
-            a[si] = core::array::from_fn(|j| if j == si { 1.0 } else { 0.0 });
             b[si] = self.drive.acceleration(t);
-            jac[si] = 0.0;
         }
         let lu = Lu::new(a);
         let with_friction =
@@ -304,7 +316,7 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
                     (0.0, ContactState::Free, lu.solve(&b))
                 } else {
                     let kin = self.model.kinematics(&y.q, &y.v);
-                    let f_eq = self.paper_equilibrium(t, y, &kin);
+                    let f_eq = self.paper_equilibrium(&kin);
                     let (f_t, state) = self.law.friction_of_velocity(g.slip, f_n, f_eq);
                     (f_t, state, with_friction(f_t))
                 }
@@ -426,13 +438,7 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
     fn project_on_stick(&self, t: f64, y: &Phase<N>) -> Phase<N> {
         let eom = self.model.equations_of_motion(&y.q, &y.v);
         let g = self.model.contact_geometry(&y.q, &y.v);
-        let mut a = eom.mass;
-        let mut jac = g.slip_jacobian;
-        if self.drive.speed(t).is_some() {
-            let si = self.model.stator_index();
-            a[si] = core::array::from_fn(|j| if j == si { 1.0 } else { 0.0 });
-            jac[si] = 0.0;
-        }
+        let (a, jac) = self.constrain_stator(t, eom.mass, g.slip_jacobian);
         let x = Lu::new(a).solve(&jac);
         let denom = dot(&g.slip_jacobian, &x);
         if !denom.is_finite() || denom.abs() < f64::MIN_POSITIVE {
