@@ -126,10 +126,107 @@ pub enum Outcome {
     },
 }
 
+/// A rigid-body pose in the shell frame (z up along the shell axis, origin on
+/// the axis at the top disc's clamp).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Pose {
+    /// Position of the body's origin \[m\].
+    pub translation: [f64; 3],
+    /// Orientation as a unit quaternion `[x, y, z, w]`.
+    pub rotation: [f64; 4],
+}
+
+impl Pose {
+    /// A pose without rotation.
+    pub fn at(translation: [f64; 3]) -> Self {
+        Self {
+            translation,
+            rotation: [0.0, 0.0, 0.0, 1.0],
+        }
+    }
+}
+
+/// A solid cylinder along its local z axis, centred on its pose's origin.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Cylinder {
+    /// Radius \[m\].
+    pub radius: f64,
+    /// Length along the axis \[m\].
+    pub length: f64,
+}
+
+/// The rig's shapes, fixed for a run, for sinks that draw it (viewers).
+///
+/// Poses in [`RigFrame`] place these shapes: each shape is centred on its
+/// pose's origin with its axis along the pose's local z.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RigGeometry {
+    /// Inner radius of the shell (borehole) \[m\].
+    pub shell_inner_radius: f64,
+    /// Wall thickness of the shell \[m\].
+    pub shell_wall: f64,
+    /// Height of the shell's centre on the axis \[m\] (negative: below the clamp).
+    pub shell_z: f64,
+    /// Length of the shell along the axis \[m\].
+    pub shell_length: f64,
+    /// The driven top disc.
+    pub top_disc: Cylinder,
+    /// The rod segments, top to bottom.
+    pub segments: Vec<Cylinder>,
+    /// The bottom disc (rotor).
+    pub bottom_disc: Cylinder,
+    /// Radius of the sphere that draws the unbalanced point mass \[m\].
+    pub imbalance_radius: f64,
+}
+
+/// Where the rotor touches the shell, while it does.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ContactPoint {
+    /// Contact point on the shell wall \[m\].
+    pub point: [f64; 3],
+    /// Total contact force on the rotor (normal plus friction) \[N\].
+    pub force: [f64; 3],
+    /// Contact state.
+    pub state: ContactState,
+}
+
+/// The 3-D configuration of the whole rig at one instant: what a viewer draws.
+///
+/// The multibody engine reports the pose of every body; a reduced-order model
+/// has only the rotor's coordinates, and a sink reconstructs a straight rod
+/// from the top centre to the disc centre.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RigFrame {
+    /// Time \[s\].
+    pub t: f64,
+    /// Pose of the top disc.
+    pub top_disc: Pose,
+    /// Pose of every rod segment, top to bottom (centred on the segment).
+    pub segments: Vec<Pose>,
+    /// Pose of the bottom disc.
+    pub bottom_disc: Pose,
+    /// Position of the unbalanced mass \[m\].
+    pub imbalance: [f64; 3],
+    /// The contact, if any.
+    pub contact: Option<ContactPoint>,
+}
+
 /// A consumer of samples (CSV file, summary statistics, viewer stream, ...).
 pub trait Sink {
     /// Takes one sample; called in time order.
     fn sample(&mut self, s: &Sample) -> std::io::Result<()>;
+
+    /// Takes the rig's static shapes, once, before any frame. Engines that
+    /// know the 3-D rig call it; the default ignores it.
+    fn geometry(&mut self, _g: &RigGeometry) -> std::io::Result<()> {
+        Ok(())
+    }
+
+    /// Takes a 3-D frame of the rig (at the engine's frame rate, which may
+    /// differ from the sample rate); the default ignores it.
+    fn frame(&mut self, _f: &RigFrame) -> std::io::Result<()> {
+        Ok(())
+    }
 
     /// Called once after the last sample. A sink that writes a file makes it whole here.
     fn finish(&mut self, outcome: &Outcome) -> std::io::Result<()>;
@@ -157,6 +254,20 @@ impl Sink for Tee<'_> {
     fn sample(&mut self, s: &Sample) -> std::io::Result<()> {
         for k in self.sinks.iter_mut() {
             k.sample(s)?;
+        }
+        Ok(())
+    }
+
+    fn geometry(&mut self, g: &RigGeometry) -> std::io::Result<()> {
+        for k in self.sinks.iter_mut() {
+            k.geometry(g)?;
+        }
+        Ok(())
+    }
+
+    fn frame(&mut self, f: &RigFrame) -> std::io::Result<()> {
+        for k in self.sinks.iter_mut() {
+            k.frame(f)?;
         }
         Ok(())
     }
