@@ -21,10 +21,11 @@
 use serde::{Deserialize, Serialize};
 
 /// What the contact does at one instant.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ContactState {
     /// No contact with the shell.
+    #[default]
     Free,
     /// In contact, rolling without slip at the contact point.
     Stick,

@@ -1,0 +1,762 @@
+//! The multibody rig in Rapier: a reduced-coordinate multibody built from a
+//! [`Chain`], stepped at a fixed dt, with the shell contact of [`hook`].
+//!
+//! - The top disc hangs from the fixed ground on a revolute joint: kinematic
+//!   for a speed drive (its velocity is written every step), dynamic with a
+//!   constant torque otherwise.
+//! - Each rod joint is a spherical multibody joint with implicit per-axis
+//!   springs (`MultibodyJoint::set_spring`, integrated by Rapier's linearly
+//!   implicit Euler). Rapier's 3-DOF joint coordinates drift from the joint's
+//!   true rotation when a segment cones; every step re-anchors each spring
+//!   so that it acts on the true rotation vector. Rapier's default joint
+//!   damping (0.1 per axis) is replaced by the rig's.
+//! - The contact stiffness is K_p exactly: Rapier's soft contact acts as an
+//!   implicit spring of stiffness `r omega^2`, r the effective mass at the
+//!   contact, so every step sets `omega = sqrt(K_p / r)` from the multibody's
+//!   Jacobian and augmented mass matrix (one contact point, no relax pass).
+
+pub mod hook;
+
+use crate::contact::{ContactLaw, ContactState};
+use crate::record::{
+    ContactPoint, Outcome, Pose as RecordPose, RigFrame, RigGeometry, Sample, Sink,
+};
+use crate::rig::chain::{Chain, JointKind};
+use crate::rom::engine::{Drive, RunStats};
+use hook::{HookObservation, ShellHook};
+use rapier3d_f64::prelude::*;
+use std::sync::Mutex;
+
+/// Settings of the fixed-step multibody integration.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct RapierSettings {
+    /// Time step \[s\].
+    pub dt: f64,
+    /// Substeps per step (Rapier's `num_solver_iterations`).
+    pub substeps: usize,
+    /// Projected Gauss-Seidel sweeps per substep.
+    pub pgs_iterations: usize,
+    /// Below this slip speed the static friction coefficient applies \[m/s\].
+    pub stick_speed: f64,
+    /// Gravity on (along -z).
+    pub gravity: bool,
+    /// 3-D frames per simulated second sent to sinks.
+    pub frame_rate: f64,
+}
+
+impl Default for RapierSettings {
+    fn default() -> Self {
+        Self {
+            dt: 1e-4,
+            substeps: 1,
+            pgs_iterations: 4,
+            stick_speed: 1e-3,
+            gravity: true,
+            frame_rate: 60.0,
+        }
+    }
+}
+
+/// Unwraps an angle sequence.
+#[derive(Debug, Clone, Copy, Default)]
+struct Unwrap {
+    last: Option<f64>,
+    total: f64,
+}
+
+impl Unwrap {
+    fn push(&mut self, wrapped: f64) -> f64 {
+        match self.last {
+            None => self.total = wrapped,
+            Some(l) => {
+                let mut d = wrapped - l;
+                d -= std::f64::consts::TAU * (d / std::f64::consts::TAU).round();
+                self.total += d;
+            }
+        }
+        self.last = Some(wrapped);
+        self.total
+    }
+}
+
+/// Twist angle of a rotation about the world z axis (swing-twist split).
+fn twist_z(q: Rotation) -> f64 {
+    2.0 * q.z.atan2(q.w)
+}
+
+/// Contact forces after a step.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ContactForces {
+    /// Normal force on the rotor, towards the axis \[N\].
+    pub normal: f64,
+    /// Friction force on the rotor (world) \[N\].
+    pub friction: Vector,
+    /// Contact state.
+    pub state: ContactState,
+}
+
+/// The rig in Rapier, ready to step.
+pub struct RigSim {
+    /// The chain it was built from.
+    pub chain: Chain,
+    /// Settings.
+    pub settings: RapierSettings,
+    /// The contact law (stiffness, damping, friction).
+    pub law: ContactLaw,
+    /// The drive.
+    pub drive: Drive,
+    world: PhysicsWorld,
+    bodies: Vec<RigidBodyHandle>,
+    joints: Vec<MultibodyJointHandle>,
+    disc_collider: ColliderHandle,
+    hook: ShellHook,
+    drive_dof: usize,
+    /// Time \[s\].
+    pub t: f64,
+    /// Steps taken.
+    pub steps: u64,
+    forces: ContactForces,
+    theta: Unwrap,
+    alpha: Unwrap,
+    whirl: Unwrap,
+    drive_torque: f64,
+}
+
+fn v3(a: [f64; 3]) -> Vector {
+    Vector::new(a[0], a[1], a[2])
+}
+
+impl RigSim {
+    /// Builds the multibody of `chain`.
+    pub fn new(chain: &Chain, law: ContactLaw, drive: Drive, settings: RapierSettings) -> Self {
+        let mut world = PhysicsWorld::new();
+        world.gravity = if settings.gravity {
+            Vector::new(0.0, 0.0, -crate::rig::GRAVITY)
+        } else {
+            Vector::ZERO
+        };
+        let ground = world.bodies.insert(RigidBodyBuilder::fixed());
+        let origins = chain.rest_origins();
+        let mut bodies = Vec::new();
+        for (b, o) in chain.bodies.iter().zip(&origins) {
+            let i = b.inertia;
+            let m = Matrix::from_cols(
+                Vector::new(i[0][0], i[1][0], i[2][0]),
+                Vector::new(i[0][1], i[1][1], i[2][1]),
+                Vector::new(i[0][2], i[1][2], i[2][2]),
+            );
+            let mp = MassProperties::with_inertia_matrix(v3(b.com), b.mass, m);
+            let rb = RigidBodyBuilder::dynamic()
+                .translation(v3(*o))
+                .additional_mass_properties(mp)
+                .can_sleep(false)
+                .linear_damping(0.0)
+                .angular_damping(0.0);
+            bodies.push(world.bodies.insert(rb));
+        }
+        // Contact proxies: two balls that always overlap.
+        let shell_body = world
+            .bodies
+            .insert(RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, chain.shell.z)));
+        let shell_collider = world.colliders.insert_with_parent(
+            ColliderBuilder::ball(chain.shell.inner_radius).density(0.0),
+            shell_body,
+            &mut world.bodies,
+        );
+        let rotor = bodies[chain.rotor.body];
+        let disc_collider = world.colliders.insert_with_parent(
+            ColliderBuilder::ball(chain.rotor.radius)
+                .translation(v3(chain.rotor.centre))
+                .density(0.0)
+                .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS),
+            rotor,
+            &mut world.bodies,
+        );
+        // Joints.
+        let mut joints = Vec::new();
+        for j in &chain.joints {
+            let parent = j.parent.map(|p| bodies[p]).unwrap_or(ground);
+            let child = bodies[j.child];
+            let h = match j.kind {
+                JointKind::Drive { axis, .. } => {
+                    let data = RevoluteJointBuilder::new(v3(axis))
+                        .local_anchor1(v3(j.origin))
+                        .local_anchor2(Vector::ZERO)
+                        .contacts_enabled(false);
+                    if matches!(drive, Drive::Speed { .. }) {
+                        world
+                            .multibody_joints
+                            .insert_kinematic(parent, child, data, true)
+                    } else {
+                        world.multibody_joints.insert(parent, child, data, true)
+                    }
+                }
+                JointKind::Ball { .. } => {
+                    let data = SphericalJointBuilder::new()
+                        .local_anchor1(v3(j.origin))
+                        .local_anchor2(Vector::ZERO)
+                        .contacts_enabled(false);
+                    world.multibody_joints.insert(parent, child, data, true)
+                }
+            }
+            .expect("a chain joint inserts into the multibody");
+            joints.push(h);
+        }
+        // Springs and damping (replacing Rapier's default 0.1 per DOF).
+        let mut drive_dof = 0;
+        {
+            let (mb, _) = world
+                .multibody_joints
+                .get_mut(joints[0])
+                .expect("drive joint");
+            mb.forward_kinematics(&world.bodies, true);
+        }
+        for (j, h) in chain.joints.iter().zip(&joints) {
+            let (mb, link_id) = world.multibody_joints.get_mut(*h).expect("joint");
+            let link = mb.link_mut(link_id).expect("link");
+            let a = link.assembly_id();
+            match j.kind {
+                JointKind::Drive { damping, .. } => {
+                    drive_dof = a;
+                    mb.damping_mut()[a] = damping;
+                }
+                JointKind::Ball {
+                    stiffness,
+                    rest,
+                    damping,
+                } => {
+                    for k in 0..3 {
+                        link.joint.set_spring(3 + k, stiffness[k], rest[k]);
+                    }
+                    for k in 0..3 {
+                        mb.damping_mut()[a + k] = damping[k];
+                    }
+                }
+            }
+        }
+        if let Drive::Torque(tq) = drive {
+            let axis = match chain.joints[0].kind {
+                JointKind::Drive { axis, .. } => v3(axis),
+                _ => Vector::Z,
+            };
+            world.bodies[bodies[0]].add_torque(axis * tq, true);
+        }
+        let p = &mut world.integration_parameters;
+        p.dt = settings.dt;
+        p.num_solver_iterations = settings.substeps.max(1);
+        p.num_internal_pgs_iterations = settings.pgs_iterations.max(1);
+        p.num_internal_stabilization_iterations = 0;
+        p.normalized_max_corrective_velocity = f64::MAX;
+        p.max_ccd_substeps = 0;
+        let friction = law.friction;
+        let hook = ShellHook {
+            shell_collider,
+            rotor_body: rotor,
+            rotor_centre: v3(chain.rotor.centre),
+            rotor_radius: chain.rotor.radius,
+            rotor_half_thickness: 0.5 * chain.rotor.thickness,
+            shell_radius: chain.shell.inner_radius,
+            friction,
+            stick_speed: settings.stick_speed,
+            seen: Mutex::new(HookObservation::default()),
+        };
+        let mut sim = RigSim {
+            chain: chain.clone(),
+            settings,
+            law,
+            drive,
+            world,
+            bodies,
+            joints,
+            disc_collider,
+            hook,
+            drive_dof,
+            t: 0.0,
+            steps: 0,
+            forces: ContactForces::default(),
+            theta: Unwrap::default(),
+            alpha: Unwrap::default(),
+            whirl: Unwrap::default(),
+            drive_torque: 0.0,
+        };
+        sim.set_drive_velocity(0.0);
+        sim.sync();
+        sim
+    }
+
+    fn set_drive_velocity(&mut self, t: f64) {
+        if let Some(w) = self.drive.speed(t) {
+            let (mb, _) = self
+                .world
+                .multibody_joints
+                .get_mut(self.joints[0])
+                .expect("drive");
+            mb.generalized_velocity_mut()[self.drive_dof] = w;
+        }
+    }
+
+    /// Updates the link poses and velocities of the rigid bodies from the
+    /// generalized coordinates.
+    fn sync(&mut self) {
+        let (mb, _) = self
+            .world
+            .multibody_joints
+            .get_mut(self.joints[0])
+            .expect("drive");
+        mb.forward_kinematics(&self.world.bodies, true);
+        mb.update_rigid_bodies(&mut self.world.bodies, true);
+    }
+
+    /// Bends every rod joint about x and y so that the rotor's centre moves
+    /// by about (dx, dy) as under a lateral tip load (the static shape of a
+    /// cantilever: joint angles proportional to their distance from the
+    /// tip), on top of the rest shape.
+    pub fn displace_rotor(&mut self, dx: f64, dy: f64) {
+        let origins = self.chain.rest_origins();
+        let tip_z = origins[self.chain.rotor.body][2] + self.chain.rotor.centre[2];
+        let arms: Vec<f64> = self.chain.joints[1..]
+            .iter()
+            .map(|j| {
+                let z = j.parent.map(|p| origins[p][2]).unwrap_or(0.0) + j.origin[2];
+                z - tip_z
+            })
+            .collect();
+        let s2: f64 = arms.iter().map(|a| a * a).sum();
+        for (j, arm) in self.joints[1..].iter().zip(&arms) {
+            let (mb, link_id) = self.world.multibody_joints.get_mut(*j).expect("joint");
+            let link = mb.link_mut(link_id).expect("link");
+            // Rotating about y by +b moves the point below by -b*arm along x.
+            let bx = dy * arm / s2; // about x: moves below by +b*arm along y
+            let by = -dx * arm / s2;
+            let mut disp = [0.0; 3];
+            disp[0] = bx;
+            disp[1] = by;
+            link.joint.apply_displacement(&disp);
+        }
+        self.sync();
+    }
+
+    /// Re-anchors each rod spring on the joint's true rotation vector.
+    fn reanchor_springs(&mut self) {
+        for (j, h) in self.chain.joints.iter().zip(&self.joints) {
+            if let JointKind::Ball {
+                stiffness, rest, ..
+            } = j.kind
+            {
+                let (mb, link_id) = self.world.multibody_joints.get_mut(*h).expect("joint");
+                let joint = &mut mb.link_mut(link_id).expect("link").joint;
+                let q = joint.coords();
+                let th = joint.joint_rot().to_scaled_axis();
+                for k in 0..3 {
+                    joint.set_spring(3 + k, stiffness[k], rest[k] + q[3 + k] - th[k]);
+                }
+            }
+        }
+    }
+
+    /// The effective mass of the multibody at the rim point along `n`, as the
+    /// contact solver sees it (the augmented mass includes the implicit
+    /// springs and damping) \[kg\].
+    fn effective_mass(&self, point: Vector, n: Vector) -> f64 {
+        let (mb, link_id) = self
+            .world
+            .multibody_joints
+            .get(self.joints[self.chain.rotor.body])
+            .expect("rotor joint");
+        let rb = &self.world.bodies[self.bodies[self.chain.rotor.body]];
+        let com = rb.center_of_mass();
+        let jac = mb.body_jacobian(link_id);
+        let torque = (point - com).cross(n);
+        let f = [n.x, n.y, n.z, torque.x, torque.y, torque.z];
+        let ndofs = mb.ndofs();
+        let mut j = nalgebra::DVector::zeros(ndofs);
+        for c in 0..ndofs {
+            j[c] = (0..6).map(|r| jac[(r, c)] * f[r]).sum();
+        }
+        let lu = mb.inv_augmented_mass();
+        let nred = lu.l().nrows();
+        let kept: Vec<usize> = if nred == ndofs {
+            (0..ndofs).collect()
+        } else {
+            (0..ndofs).filter(|&c| c != self.drive_dof).collect()
+        };
+        if nred != kept.len() {
+            // Before the first step the factorization does not exist yet.
+            return rb.mass();
+        }
+        let jr = nalgebra::DVector::from_iterator(kept.len(), kept.iter().map(|&c| j[c]));
+        match lu.solve(&jr) {
+            Some(x) => {
+                let inv = jr.dot(&x);
+                if inv > 0.0 {
+                    1.0 / inv
+                } else {
+                    rb.mass()
+                }
+            }
+            _ => rb.mass(),
+        }
+    }
+
+    /// Advances one step.
+    pub fn step(&mut self) {
+        let dt = self.settings.dt;
+        self.set_drive_velocity(self.t + 0.5 * dt);
+        self.reanchor_springs();
+        // Contact stiffness K_p through the effective mass at the contact.
+        let k = self.hook.contact(&self.world.bodies);
+        let r = self.effective_mass(k.point, k.normal);
+        let omega = (self.law.k_p / r).sqrt();
+        let zeta = self.law.c_p / (2.0 * (self.law.k_p * r).sqrt());
+        self.world.integration_parameters.static_contact_softness =
+            SpringCoefficients::new(omega / std::f64::consts::TAU, zeta);
+        self.world.step_with_events(&self.hook, &());
+        self.t = (self.steps + 1) as f64 * dt;
+        self.steps += 1;
+        self.read_forces();
+        self.drive_torque = self.compute_drive_torque();
+    }
+
+    fn read_forces(&mut self) {
+        let dt = self.settings.dt;
+        let mut f = ContactForces::default();
+        let shell_is_1;
+        if let Some(pair) = self
+            .world
+            .narrow_phase
+            .contact_pair(self.hook.shell_collider, self.disc_collider)
+        {
+            shell_is_1 = pair.collider1 == self.hook.shell_collider;
+            for m in pair.solver_manifolds() {
+                for sc in &m.data.solver_contacts {
+                    let d = &m.points[sc.contact_indices()[0] as usize].data;
+                    // The impulse acts on body 1 along -normal.
+                    let sign = if shell_is_1 { 1.0 } else { -1.0 };
+                    f.normal += d.impulse / dt;
+                    f.friction += d.warmstart_tangent_world * (sign / dt);
+                }
+            }
+        }
+        let mu = self.hook.seen.lock().map(|s| s.friction).unwrap_or(0.0);
+        f.state = if f.normal <= 0.0 {
+            ContactState::Free
+        } else if f.friction.length() < mu * f.normal * (1.0 - 1e-6) {
+            ContactState::Stick
+        } else {
+            ContactState::Slip
+        };
+        self.forces = f;
+    }
+
+    /// The torque the drive applies to the top disc \[N m\]: the prescribed
+    /// torque, or for a speed drive the reaction of the first rod joint
+    /// (its torsion spring and damper) plus I1 times the drive acceleration.
+    fn compute_drive_torque(&self) -> f64 {
+        match self.drive {
+            Drive::Torque(tq) => tq,
+            Drive::Speed { .. } => {
+                let j = &self.chain.joints[1];
+                let (mb, link_id) = self.world.multibody_joints.get(self.joints[1]).expect("j");
+                let link = mb.link(link_id).expect("link");
+                let th = link.joint().joint_rot().to_scaled_axis();
+                let a = link.assembly_id();
+                let v = mb.generalized_velocity()[a + 2];
+                let (k, rest, c) = match j.kind {
+                    JointKind::Ball {
+                        stiffness,
+                        rest,
+                        damping,
+                    } => (stiffness[2], rest[2], damping[2]),
+                    _ => (0.0, 0.0, 0.0),
+                };
+                let i1 = self.chain.bodies[0].inertia[2][2];
+                let acc = (self.drive.speed(self.t).unwrap_or(0.0)
+                    - self.drive.speed(self.t - self.settings.dt).unwrap_or(0.0))
+                    / self.settings.dt;
+                -(k * (th.z - rest) + c * v) + i1 * acc
+            }
+        }
+    }
+
+    /// Contact forces of the last step.
+    pub fn contact_forces(&self) -> ContactForces {
+        self.forces
+    }
+
+    /// The rotor's rim contact as the bodies stand now.
+    pub fn rim(&self) -> hook::RimContact {
+        self.hook.contact(&self.world.bodies)
+    }
+
+    /// The rotor body.
+    pub fn rotor(&self) -> &RigidBody {
+        &self.world.bodies[self.bodies[self.chain.rotor.body]]
+    }
+
+    /// Mutable access to the rotor body (external loads in tests).
+    pub fn rotor_mut(&mut self) -> &mut RigidBody {
+        &mut self.world.bodies[self.bodies[self.chain.rotor.body]]
+    }
+
+    /// A body of the chain.
+    pub fn body(&self, i: usize) -> &RigidBody {
+        &self.world.bodies[self.bodies[i]]
+    }
+
+    /// World position of the rotor's centre \[m\].
+    pub fn rotor_centre(&self) -> Vector {
+        self.rotor().position() * v3(self.chain.rotor.centre)
+    }
+
+    /// Velocity of the rotor's centre \[m/s\].
+    pub fn rotor_centre_velocity(&self) -> Vector {
+        self.rotor().velocity_at_point(self.rotor_centre())
+    }
+
+    /// Mechanical energy: kinetic, gravity, springs, contact \[J\].
+    pub fn energy(&self) -> f64 {
+        let g = self.world.gravity;
+        let mut e = 0.0;
+        for h in &self.bodies {
+            let rb = &self.world.bodies[*h];
+            e += rb.kinetic_energy();
+            e -= rb.mass() * g.dot(rb.center_of_mass());
+        }
+        for (j, h) in self.chain.joints.iter().zip(&self.joints) {
+            if let JointKind::Ball {
+                stiffness, rest, ..
+            } = j.kind
+            {
+                let (mb, link_id) = self.world.multibody_joints.get(*h).expect("joint");
+                let th = mb
+                    .link(link_id)
+                    .expect("link")
+                    .joint()
+                    .joint_rot()
+                    .to_scaled_axis();
+                for k in 0..3 {
+                    e += 0.5 * stiffness[k] * (th[k] - rest[k]).powi(2);
+                }
+            }
+        }
+        let k = self.rim();
+        if k.gap < 0.0 {
+            e += 0.5 * self.law.k_p * k.gap * k.gap;
+        }
+        e
+    }
+
+    /// The record of the rotor now.
+    pub fn sample(&mut self) -> Sample {
+        let c = self.rotor_centre();
+        let v = self.rotor_centre_velocity();
+        let rho = (c.x * c.x + c.y * c.y).sqrt();
+        let top_q = self.body(0).position().rotation;
+        let theta_dot = self.body(0).angvel().z;
+        let theta = self.theta.push(twist_z(top_q));
+        let q = self.rotor().position().rotation;
+        let w = self.rotor().angvel();
+        let axis = q * Vector::Z;
+        let psi = axis.z.clamp(-1.0, 1.0).acos();
+        let psi_dot = if psi.sin() > 1e-12 {
+            -w.cross(axis).z / psi.sin()
+        } else {
+            0.0
+        };
+        let alpha = self.alpha.push(twist_z(q));
+        let whirl = self.whirl.push(c.y.atan2(c.x));
+        let (rho_dot, whirl_rate) = if rho > 1e-15 {
+            (
+                (c.x * v.x + c.y * v.y) / rho,
+                (c.x * v.y - c.y * v.x) / (rho * rho),
+            )
+        } else {
+            (0.0, 0.0)
+        };
+        let k = self.rim();
+        let et = Vector::Z.cross(k.normal);
+        let v_rel = self.hook.slip_velocity(&self.world.bodies, &k).dot(et);
+        let f = self.forces;
+        Sample {
+            t: self.t,
+            x: c.x,
+            y: c.y,
+            rho,
+            rho_dot,
+            whirl,
+            whirl_rate,
+            theta,
+            theta_dot,
+            phi: whirl - theta,
+            phi_dot: whirl_rate - theta_dot,
+            alpha,
+            alpha_dot: w.z,
+            psi,
+            psi_dot,
+            f_n: f.normal,
+            f_t: f.friction.dot(et),
+            v_rel,
+            state: f.state,
+            drive_torque: self.drive_torque,
+            energy: self.energy(),
+        }
+    }
+
+    /// The rig's shapes for viewers.
+    pub fn geometry(&self) -> RigGeometry {
+        let mut segments = Vec::new();
+        let mut top = None;
+        let mut bottom = None;
+        for b in &self.chain.bodies {
+            for s in &b.shapes {
+                match s.link.as_str() {
+                    "top_disc" => top = Some(s.cylinder),
+                    "bottom_disc" => bottom = Some(s.cylinder),
+                    _ => segments.push(s.cylinder),
+                }
+            }
+        }
+        let sh = &self.chain.shell;
+        RigGeometry {
+            shell_inner_radius: sh.inner_radius,
+            shell_wall: sh.wall,
+            shell_z: sh.z,
+            shell_length: sh.length,
+            top_disc: top.unwrap_or(crate::record::Cylinder {
+                radius: 0.1,
+                length: 0.01,
+            }),
+            segments,
+            bottom_disc: bottom.unwrap_or(crate::record::Cylinder {
+                radius: self.chain.rotor.radius,
+                length: self.chain.rotor.thickness,
+            }),
+            imbalance_radius: 0.005,
+        }
+    }
+
+    /// The 3-D frame now: poses of every shape, the imbalance and the contact.
+    pub fn frame(&self) -> RigFrame {
+        let pose_of = |body: usize, centre: [f64; 3]| {
+            let rb = self.body(body);
+            let p = rb.position() * v3(centre);
+            let q = rb.position().rotation;
+            RecordPose {
+                translation: [p.x, p.y, p.z],
+                rotation: [q.x, q.y, q.z, q.w],
+            }
+        };
+        let mut segments = Vec::new();
+        let mut top = RecordPose::at([0.0; 3]);
+        let mut bottom = RecordPose::at([0.0; 3]);
+        for (i, b) in self.chain.bodies.iter().enumerate() {
+            for s in &b.shapes {
+                let p = pose_of(i, s.centre);
+                match s.link.as_str() {
+                    "top_disc" => top = p,
+                    "bottom_disc" => bottom = p,
+                    _ => segments.push(p),
+                }
+            }
+        }
+        let imbalance = self
+            .chain
+            .imbalance
+            .map(|(b, p, _)| {
+                let x = self.body(b).position() * v3(p);
+                [x.x, x.y, x.z]
+            })
+            .unwrap_or(bottom.translation);
+        let f = self.forces;
+        let contact = (f.state != ContactState::Free).then(|| {
+            let k = self.rim();
+            let force = -k.normal * f.normal + f.friction;
+            ContactPoint {
+                point: [k.wall.x, k.wall.y, k.wall.z],
+                force: [force.x, force.y, force.z],
+                state: f.state,
+            }
+        });
+        RigFrame {
+            t: self.t,
+            top_disc: top,
+            segments,
+            bottom_disc: bottom,
+            imbalance,
+            contact,
+        }
+    }
+
+    /// Why the state is not acceptable, if it is not: non-finite values or a
+    /// penetration deeper than the clearance.
+    pub fn check(&self) -> Option<String> {
+        let c = self.rotor_centre();
+        let v = self.rotor_centre_velocity();
+        if !(c.is_finite() && v.is_finite()) {
+            return Some(format!(
+                "non-finite state: rotor centre {c:?}, velocity {v:?}"
+            ));
+        }
+        let k = self.rim();
+        let clearance = self.chain.shell.inner_radius - self.chain.rotor.radius;
+        if -k.gap > clearance {
+            return Some(format!(
+                "penetration {:.6} m deeper than the clearance {clearance} m: rotor centre ({:.6}, {:.6}, {:.6}) m, velocity ({:.4}, {:.4}, {:.4}) m/s",
+                -k.gap, c.x, c.y, c.z, v.x, v.y, v.z
+            ));
+        }
+        None
+    }
+}
+
+/// Runs the rig for `duration`, feeding samples at `sample_rate` and frames
+/// at the settings' frame rate to `sink`.
+pub fn simulate(
+    sim: &mut RigSim,
+    duration: f64,
+    sample_rate: f64,
+    sink: &mut dyn Sink,
+) -> std::io::Result<(RunStats, Outcome)> {
+    let dt = sim.settings.dt;
+    let n = (duration / dt).round() as u64;
+    let mut stats = RunStats::default();
+    sink.geometry(&sim.geometry())?;
+    let s = sim.sample();
+    sink.sample(&s)?;
+    stats.samples += 1;
+    sink.frame(&sim.frame())?;
+    let mut next_sample = 1u64;
+    let mut next_frame = 1u64;
+    let frame_rate = sim.settings.frame_rate;
+    for _ in 0..n {
+        sim.step();
+        stats.steps += 1;
+        if let Some(reason) = sim.check() {
+            let outcome = Outcome::Diverged {
+                t: sim.t,
+                reason: format!("at t = {:.6} s: {reason}", sim.t),
+            };
+            sink.finish(&outcome)?;
+            return Ok((stats, outcome));
+        }
+        let t = sim.t;
+        if t + 0.5 * dt >= next_sample as f64 / sample_rate {
+            let s = sim.sample();
+            sink.sample(&s)?;
+            stats.samples += 1;
+            while t + 0.5 * dt >= next_sample as f64 / sample_rate {
+                next_sample += 1;
+            }
+        }
+        if frame_rate > 0.0 && t + 0.5 * dt >= next_frame as f64 / frame_rate {
+            sink.frame(&sim.frame())?;
+            while t + 0.5 * dt >= next_frame as f64 / frame_rate {
+                next_frame += 1;
+            }
+        }
+    }
+    stats.evaluations = stats.steps;
+    let outcome = Outcome::Completed;
+    sink.finish(&outcome)?;
+    Ok((stats, outcome))
+}
