@@ -5,7 +5,7 @@ use crate::record::Discard;
 use crate::rom::engine::Drive;
 use crate::rom::engine::Method;
 use crate::run::run_into;
-use crate::scenario::{default_scenario, rpm, Scenario};
+use crate::scenario::{rom_default_scenario, rpm, Scenario};
 use std::time::Instant;
 
 /// One benchmark's result.
@@ -51,7 +51,7 @@ fn run_once(sc: &Scenario) -> (u64, u64) {
 
 /// The benchmark suite of the reduced-order models.
 pub fn rom_suite(reps: usize) -> Vec<BenchResult> {
-    let base = default_scenario();
+    let base = rom_default_scenario();
     let mut rk4 = base.clone();
     rk4.integrator.method = Method::Rk4 { dt: 1e-4 };
     rk4.sample_rate = 200.0;

@@ -182,7 +182,9 @@ pub fn eigen(sc: &Scenario, force_contact: bool) -> EigenReport {
             pres,
         ),
         ModelKind::Liao5 => linearize(&Tilt5 { p }, k_p, c_p, delta, rho, contact, pres),
-        ModelKind::Exact4 | ModelKind::Exact3 => {
+        // The rig has no closed-form Jacobian: linearize the Cartesian ROM
+        // with the rig's lumped parameters (stiffnesses from its springs).
+        ModelKind::Exact4 | ModelKind::Exact3 | ModelKind::Rapier => {
             linearize(&Cartesian { p }, k_p, c_p, delta, rho, contact, pres)
         }
     }

@@ -50,6 +50,18 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Write a rig as URDF (stdout, or --out FILE) from its physical parameters.
+    ///
+    /// RIG is a TOML file with the tables top_disc, rod, bottom_disc,
+    /// imbalance and shell (see models/lab-rig.toml); without it, the lab rig
+    /// of Sec. 2.1 / Table 3.3 with 8 rod segments. Exit code 2 if refused.
+    Model {
+        /// Rig file (TOML). Omit for the lab rig.
+        rig: Option<PathBuf>,
+        /// Write the URDF to this file (atomically) instead of stdout.
+        #[arg(long, value_name = "FILE")]
+        out: Option<PathBuf>,
+    },
     /// Time the engines (the same suite as `cargo bench`).
     Bench {
         /// Repetitions of each single-run benchmark.
@@ -186,6 +198,32 @@ fn main() -> ExitCode {
                 }
             }
             ExitCode::SUCCESS
+        }
+        Command::Model { rig, out } => {
+            let rig = match rig {
+                None => drillsim::rig::Rig::lab(),
+                Some(path) => match drillsim::rig::load(&path) {
+                    Ok(r) => r,
+                    Err(e) => {
+                        eprintln!("error: {e}");
+                        return ExitCode::from(2);
+                    }
+                },
+            };
+            let text = drillsim::rig::urdf::write(&rig);
+            match out {
+                None => {
+                    print!("{text}");
+                    ExitCode::SUCCESS
+                }
+                Some(path) => match drillsim::sink::write_atomic(&path, text.as_bytes()) {
+                    Ok(()) => ExitCode::SUCCESS,
+                    Err(e) => {
+                        eprintln!("error: writing {}: {e}", path.display());
+                        ExitCode::from(1)
+                    }
+                },
+            }
         }
         Command::Bench { reps } => {
             for r in drillsim::bench::rom_suite(reps.max(1)) {

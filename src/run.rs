@@ -1,6 +1,7 @@
 //! Running a scenario: build the model the scenario names, integrate it, and
 //! feed the record to the sinks.
 
+use crate::rapier::{self, RigSim};
 use crate::record::{Outcome, Sink, Tee};
 use crate::rom::engine::{simulate, Phase, RomSystem, RunStats, Schedule};
 use crate::rom::models::{Cartesian, Tilt5, TwoSection, TwoSectionVariant};
@@ -85,6 +86,19 @@ pub fn run_into(sc: &Scenario, sink: &mut dyn Sink) -> std::io::Result<RunReport
         )?,
         ModelKind::Liao5 => go(&system(sc, Tilt5 { p }, -1.0), sc, sink)?,
         ModelKind::Exact4 | ModelKind::Exact3 => go(&system(sc, Cartesian { p }, -1.0), sc, sink)?,
+        ModelKind::Rapier => {
+            let setup = sc
+                .rig
+                .as_ref()
+                .expect("a rapier scenario carries its rig");
+            let mut sim = RigSim::new(&setup.chain, sc.law, sc.drive, setup.settings);
+            let (r, phi) = (sc.initial.rho, sc.initial.phi);
+            let rest = setup.chain.rom_params().rho0;
+            if (r - rest).abs() > 0.0 || phi != 0.0 {
+                sim.displace_rotor(r * phi.cos() - rest, r * phi.sin());
+            }
+            rapier::simulate(&mut sim, sc.duration, sc.sample_rate, sink)?
+        }
     };
     Ok(RunReport {
         outcome,

@@ -28,6 +28,9 @@
 use crate::contact::{friction_pair, ContactLaw, FrictionLaw, FRICTION_PAIRS};
 use crate::params::{table, RomParams, TABLES};
 use crate::rom::engine::{Drive, Integrator, Method};
+use crate::rapier::RapierSettings;
+use crate::rig::chain::Chain;
+use crate::rig::Rig;
 use crate::rom::PolarState;
 use serde::Deserialize;
 use std::fmt;
@@ -36,8 +39,17 @@ use std::path::Path;
 /// The schema version this build reads.
 pub const SCHEMA: u32 = 1;
 
-/// The embedded default scenario (`drillsim run` without a file).
+/// The embedded default scenario (`drillsim run` without a file): the lab
+/// rig in Rapier.
 pub const DEFAULT_SCENARIO: &str = include_str!("../scenarios/default.toml");
+
+/// The reduced-order default (the ROM benchmark): the lab rig of Table 3.3 on
+/// the 3-DOF model of Sec. 4.2.
+pub const ROM_DEFAULT_SCENARIO: &str = include_str!("../scenarios/rom-default.toml");
+
+/// The embedded lab-rig URDF (`models/lab-rig.urdf`), used when a scenario
+/// names that file and it is not on disk (an installed binary).
+pub const LAB_RIG_URDF: &str = include_str!("../models/lab-rig.urdf");
 
 /// A refused scenario: where, what, and which rule.
 #[derive(Debug, Clone, PartialEq)]
@@ -87,17 +99,20 @@ pub enum ModelKind {
     Exact4,
     /// The Cartesian model with the stator speed prescribed.
     Exact3,
+    /// The multibody rig (URDF) in Rapier.
+    Rapier,
 }
 
 impl ModelKind {
     /// All models with their scenario names.
-    pub const ALL: [(&'static str, ModelKind); 6] = [
+    pub const ALL: [(&'static str, ModelKind); 7] = [
         ("rom.melakhessou4", ModelKind::Melakhessou4),
         ("rom.liao4", ModelKind::Liao4),
         ("rom.liao3", ModelKind::Liao3),
         ("rom.liao5", ModelKind::Liao5),
         ("rom.exact4", ModelKind::Exact4),
         ("rom.exact3", ModelKind::Exact3),
+        ("rapier", ModelKind::Rapier),
     ];
 
     /// Scenario name.
@@ -142,6 +157,21 @@ pub struct Scenario {
     pub sample_rate: f64,
     /// Start of the statistics window \[s\].
     pub transient: f64,
+    /// The multibody rig (`model = "rapier"` only).
+    pub rig: Option<RigSetup>,
+}
+
+/// The multibody rig of a `rapier` scenario: the discretized chain (from a
+/// URDF file or the built-in lab rig), the integration settings, and the
+/// initial displacement of the rotor.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RigSetup {
+    /// Where the rig came from (a URDF path, or `built-in lab rig`).
+    pub source: String,
+    /// The chain.
+    pub chain: Chain,
+    /// Fixed-step settings.
+    pub settings: RapierSettings,
 }
 
 impl Scenario {
@@ -176,11 +206,25 @@ struct RawScenario {
     integrator: RawIntegrator,
     #[serde(default)]
     output: RawOutput,
+    rapier: Option<RawRapier>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRapier {
+    dt: Option<f64>,
+    substeps: Option<usize>,
+    pgs_iterations: Option<usize>,
+    stick_speed: Option<f64>,
+    gravity: Option<bool>,
+    frame_rate: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawRig {
+    urdf: Option<String>,
+    segments: Option<usize>,
     table: Option<String>,
     m: Option<f64>,
     m_b: Option<f64>,
@@ -381,6 +425,12 @@ pub fn default_scenario() -> Scenario {
         .expect("the embedded default scenario is valid")
 }
 
+/// The embedded reduced-order default scenario.
+pub fn rom_default_scenario() -> Scenario {
+    parse(ROM_DEFAULT_SCENARIO, "<embedded rom default>", "rom-default")
+        .expect("the embedded rom default scenario is valid")
+}
+
 /// Parses and validates scenario text; `file` names it in errors, `stem` is the default name.
 pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioError> {
     let raw: RawScenario = toml::from_str(text).map_err(|e| {
@@ -450,6 +500,21 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
 
     // Rig.
     let r = &raw.rig;
+    let mut rig_setup = None;
+    let p = if model == ModelKind::Rapier {
+        let (setup, p) = rapier_rig(&c, &raw, file)?;
+        rig_setup = Some(setup);
+        p
+    } else {
+    if let Some(u) = &r.urdf {
+        return Err(c.err("rig.urdf", format!("\"{u}\""), "a URDF rig is for model = \"rapier\""));
+    }
+    if let Some(n) = r.segments {
+        return Err(c.err("rig.segments", n, "rod segments are a setting of model = \"rapier\""));
+    }
+    if raw.rapier.is_some() {
+        return Err(c.err("rapier", "", "the [rapier] table is for model = \"rapier\""));
+    }
     let base = match &r.table {
         Some(name) => table(name).map(|t| t.params).ok_or_else(|| {
             let names: Vec<_> = TABLES.iter().map(|t| t.name).collect();
@@ -539,12 +604,18 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
         ));
     }
 
+    p
+    };
+
     // Contact.
     let k = &raw.contact;
     let law_name = k.law.as_deref().unwrap_or("switch");
     let damping = match k.damping {
         Some(x) => c.non_negative("contact.damping", x)?,
-        None => 0.0,
+        None => rig_setup
+            .as_ref()
+            .map(|s| s.chain.shell.damping)
+            .unwrap_or(0.0),
     };
     let pair = match &k.pair {
         Some(name) => Some(friction_pair(name).ok_or_else(|| {
@@ -696,7 +767,7 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
         }
     };
     let speed_drive = matches!(drive, Drive::Speed { .. });
-    if model.speed_driven() != speed_drive {
+    if model != ModelKind::Rapier && model.speed_driven() != speed_drive {
         let (key, rule) = if model.speed_driven() {
             (
                 format!("drive.{}", given[0]),
@@ -711,8 +782,36 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
         return Err(c.err(&key, "", rule));
     }
 
+    if model == ModelKind::Rapier && matches!(friction, FrictionLaw::Paper { .. }) {
+        return Err(c.err(
+            "contact.law",
+            "\"paper\"",
+            "the paper law is the reduced-order models' printed law; the rig takes switch or regularized",
+        ));
+    }
+
     // Initial state.
     let i = &raw.initial;
+    if model == ModelKind::Rapier {
+        for (key, given) in [
+            ("theta", i.theta.is_some()),
+            ("alpha", i.alpha.is_some()),
+            ("psi", i.psi.is_some()),
+            ("rho_dot", i.rho_dot.is_some()),
+            ("theta_dot", i.theta_dot.is_some()),
+            ("phi_dot", i.phi_dot.is_some()),
+            ("alpha_dot", i.alpha_dot.is_some()),
+            ("psi_dot", i.psi_dot.is_some()),
+        ] {
+            if given {
+                return Err(c.err(
+                    &format!("initial.{key}"),
+                    "",
+                    "the rig starts at rest in a bent shape: give only `rho` and `phi` (the rotor centre's polar position)",
+                ));
+            }
+        }
+    }
     let g = |key: &str, v: Option<f64>, default: f64| -> Result<f64, ScenarioError> {
         match v {
             Some(x) => c.finite(key, x),
@@ -775,6 +874,20 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
 
     // Integrator and output.
     let it = &raw.integrator;
+    if model == ModelKind::Rapier
+        && (it.method.is_some()
+            || it.rtol.is_some()
+            || it.atol.is_some()
+            || it.max_step.is_some()
+            || it.dt.is_some()
+            || it.locate_events.is_some())
+    {
+        return Err(c.err(
+            "integrator",
+            "",
+            "the rig's fixed-step settings are in the [rapier] table (dt, substeps, pgs_iterations)",
+        ));
+    }
     let method_name = it.method.as_deref().unwrap_or("dop853");
     let method = match method_name {
         "dop853" => {
@@ -829,6 +942,15 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
     };
     let o = &raw.output;
     let sample_rate = c.positive("output.sample_rate", o.sample_rate.unwrap_or(200.0))?;
+    if let Some(rs) = &rig_setup {
+        let dt = rs.settings.dt;
+        if sample_rate * dt > 1.0 + 1e-12 {
+            return Err(c.err("output.sample_rate", sample_rate, format!("above what the integrator gives: the rig with dt = {dt} s yields at most {} samples/s", 1.0 / dt)));
+        }
+        if dt >= duration {
+            return Err(c.err("rapier.dt", dt, format!("must be shorter than the duration ({duration} s)")));
+        }
+    }
     if let Method::Rk4 { dt } = method {
         if sample_rate * dt > 1.0 + 1e-12 {
             return Err(c.err("output.sample_rate", sample_rate, format!("above what the integrator gives: rk4 with dt = {dt} s yields at most {} samples/s", 1.0 / dt)));
@@ -865,5 +987,165 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
         duration,
         sample_rate,
         transient,
+        rig: rig_setup,
     })
+}
+
+/// The multibody rig of a `rapier` scenario and its lumped parameters.
+fn rapier_rig(
+    c: &Checker<'_>,
+    raw: &RawScenario,
+    file: &str,
+) -> Result<(RigSetup, RomParams), ScenarioError> {
+    let r = &raw.rig;
+    for (key, given) in [
+        ("table", r.table.is_some()),
+        ("m", r.m.is_some()),
+        ("i1", r.i1.is_some()),
+        ("i2", r.i2.is_some()),
+        ("i3", r.i3.is_some()),
+        ("k_r", r.k_r.is_some()),
+        ("k_t", r.k_t.is_some()),
+        ("k_tor", r.k_tor.is_some()),
+        ("shell_diameter", r.shell_diameter.is_some()),
+        ("rotor_diameter", r.rotor_diameter.is_some()),
+        ("c_r", r.c_r.is_some()),
+        ("c_t", r.c_t.is_some()),
+        ("c_tor", r.c_tor.is_some()),
+    ] {
+        if given {
+            return Err(c.err(
+                &format!("rig.{key}"),
+                "",
+                "not a parameter of the multibody rig: it comes from the URDF (write one with `drillsim model RIG.toml`); the rig takes urdf, segments, m_b, e, rho0, k_p",
+            ));
+        }
+    }
+    let (source, chain) = match &r.urdf {
+        Some(u) => {
+            let given = Path::new(u);
+            let beside = Path::new(file).parent().map(|d| d.join(u));
+            let path = if given.is_absolute() || given.exists() {
+                given.to_path_buf()
+            } else {
+                match beside {
+                    Some(b) if b.exists() => b,
+                    _ if u == "models/lab-rig.urdf" => {
+                        let chain = crate::rig::urdf::read_str(LAB_RIG_URDF, "<embedded models/lab-rig.urdf>")
+                            .map_err(|e| c.err("rig.urdf", format!("\"{u}\""), format!("refused: {e}")))?;
+                        return finish_rapier(c, raw, "<embedded models/lab-rig.urdf>".into(), chain);
+                    }
+                    _ => {
+                        return Err(c.err(
+                            "rig.urdf",
+                            format!("\"{u}\""),
+                            "no such file (looked in the current folder and beside the scenario)",
+                        ))
+                    }
+                }
+            };
+            if r.segments.is_some() || r.rho0.is_some() {
+                return Err(c.err(
+                    if r.segments.is_some() { "rig.segments" } else { "rig.rho0" },
+                    "",
+                    "the URDF fixes the rod's discretization and shape; write a new one with `drillsim model`",
+                ));
+            }
+            let chain = crate::rig::urdf::read(&path).map_err(|e| {
+                c.err("rig.urdf", format!("\"{u}\""), format!("refused: {e}"))
+            })?;
+            (path.display().to_string(), chain)
+        }
+        None => {
+            let mut rig = Rig::lab();
+            if let Some(n) = r.segments {
+                rig.rod.segments = n;
+            }
+            if let Some(x) = r.rho0 {
+                rig.rod.rho0 = c.non_negative("rig.rho0", x)?;
+            }
+            if let Err((key, value, rule)) = rig.validate() {
+                let key = match key.as_str() {
+                    "rod.segments" => "rig.segments".to_string(),
+                    "rod.rho0" => "rig.rho0".to_string(),
+                    k => format!("rig.{k}"),
+                };
+                return Err(c.err(&key, value, rule));
+            }
+            ("built-in lab rig".to_string(), crate::rig::urdf::chain_of(&rig))
+        }
+    };
+    finish_rapier(c, raw, source, chain)
+}
+
+/// Overrides and settings of a rapier scenario, once its chain is read.
+fn finish_rapier(
+    c: &Checker<'_>,
+    raw: &RawScenario,
+    source: String,
+    mut chain: Chain,
+) -> Result<(RigSetup, RomParams), ScenarioError> {
+    let r = &raw.rig;
+    if r.m_b.is_some() || r.e.is_some() {
+        let (m0, e0) = {
+            let p = chain.rom_params();
+            (p.m_b, p.e)
+        };
+        let m_b = match r.m_b {
+            Some(x) => c.non_negative("rig.m_b", x)?,
+            None => m0,
+        };
+        let e = match r.e {
+            Some(x) => c.non_negative("rig.e", x)?,
+            None => e0,
+        };
+        if e > chain.rotor.radius {
+            return Err(c.err(
+                "rig.e",
+                e,
+                format!(
+                    "the unbalanced mass must sit on the rotor: e <= d/2 = {} m",
+                    chain.rotor.radius
+                ),
+            ));
+        }
+        chain.set_imbalance(m_b, e).ok_or_else(|| {
+            c.err("rig.m_b", m_b, "the URDF has no `imbalance` link to change")
+        })?;
+    }
+    if let Some(k) = r.k_p {
+        chain.shell.stiffness = c.positive("rig.k_p", k)?;
+    }
+    let d = RapierSettings::default();
+    let rr = raw.rapier.as_ref();
+    let get = |f: fn(&RawRapier) -> Option<f64>| rr.and_then(f);
+    let settings = RapierSettings {
+        dt: c.positive("rapier.dt", get(|x| x.dt).unwrap_or(d.dt))?,
+        substeps: rr.and_then(|x| x.substeps).unwrap_or(d.substeps),
+        pgs_iterations: rr.and_then(|x| x.pgs_iterations).unwrap_or(d.pgs_iterations),
+        stick_speed: c.positive("rapier.stick_speed", get(|x| x.stick_speed).unwrap_or(d.stick_speed))?,
+        gravity: rr.and_then(|x| x.gravity).unwrap_or(d.gravity),
+        frame_rate: c.non_negative("rapier.frame_rate", get(|x| x.frame_rate).unwrap_or(d.frame_rate))?,
+    };
+    for (key, n) in [("rapier.substeps", settings.substeps), ("rapier.pgs_iterations", settings.pgs_iterations)] {
+        if n == 0 || n > 64 {
+            return Err(c.err(key, n, "must be an integer from 1 to 64"));
+        }
+    }
+    if settings.dt > 1e-3 {
+        return Err(c.err(
+            "rapier.dt",
+            settings.dt,
+            "too long for the contact: an impact lasts about 5 ms; use dt <= 1e-3 s (1e-4 s recommended)",
+        ));
+    }
+    let p = chain.rom_params();
+    Ok((
+        RigSetup {
+            source,
+            chain,
+            settings,
+        },
+        p,
+    ))
 }

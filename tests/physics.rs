@@ -313,7 +313,7 @@ speed_rpm = 55.6
 
 #[test]
 fn runs_are_deterministic() {
-    let sc = drillsim::scenario::default_scenario();
+    let sc = drillsim::scenario::rom_default_scenario();
     let a = run(&sc);
     let b = run(&sc);
     assert_eq!(a.samples.len(), b.samples.len());

@@ -141,3 +141,137 @@ impl Chain {
         self.bodies.iter().map(|b| b.mass).sum()
     }
 }
+
+impl Chain {
+    /// Lever arm of each rod joint above the rotor's centre \[m\] (rod joints in order).
+    pub fn joint_arms(&self) -> Vec<f64> {
+        let o = self.rest_origins();
+        let tip = o[self.rotor.body][2] + self.rotor.centre[2];
+        self.joints
+            .iter()
+            .filter(|j| matches!(j.kind, JointKind::Ball { .. }))
+            .map(|j| j.parent.map(|p| o[p][2]).unwrap_or(0.0) + j.origin[2] - tip)
+            .collect()
+    }
+
+    fn ball_springs(&self) -> Vec<(Vec3, Vec3)> {
+        self.joints
+            .iter()
+            .filter_map(|j| match j.kind {
+                JointKind::Ball {
+                    stiffness, rest, ..
+                } => Some((stiffness, rest)),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// Static lateral stiffness of the discrete rod at the rotor's centre,
+    /// without gravity, for a force along x \[N/m\]: 1 / sum(arm^2 / k).
+    pub fn lateral_stiffness(&self) -> f64 {
+        let c: f64 = self
+            .joint_arms()
+            .iter()
+            .zip(self.ball_springs())
+            .map(|(a, (k, _))| a * a / k[1])
+            .sum();
+        1.0 / c
+    }
+
+    /// Static torsional stiffness of the discrete rod: springs in series \[N m/rad\].
+    pub fn torsional_stiffness(&self) -> f64 {
+        1.0 / self
+            .ball_springs()
+            .iter()
+            .map(|(k, _)| 1.0 / k[2])
+            .sum::<f64>()
+    }
+
+    /// Rest offset of the rotor's centre from the axis (pre-curvature) \[m\],
+    /// to first order in the rest angles.
+    pub fn rest_offset(&self) -> f64 {
+        let (mut x, mut y) = (0.0, 0.0);
+        for (a, (_, r)) in self.joint_arms().iter().zip(self.ball_springs()) {
+            // A rotation b about y moves the point an arm below by -b*arm along x;
+            // one about x by +b*arm along y.
+            x -= r[1] * a;
+            y += r[0] * a;
+        }
+        (x * x + y * y).sqrt()
+    }
+
+    /// Moves the unbalanced mass to `mass` at `radius` along the rotor's x,
+    /// updating the rotor body's mass properties. `None` if the chain has no
+    /// imbalance link.
+    pub fn set_imbalance(&mut self, mass: f64, radius: f64) -> Option<()> {
+        let (b, p, m0) = self.imbalance?;
+        let body = &mut self.bodies[b];
+        // Inertia about the body origin, remove the old point, add the new.
+        let about_origin = |m: f64, c: Vec3, i: [[f64; 3]; 3], sign: f64| {
+            let c2: f64 = c.iter().map(|x| x * x).sum();
+            let mut out = i;
+            for (a, row) in out.iter_mut().enumerate() {
+                for (k, x) in row.iter_mut().enumerate() {
+                    let d = if a == k { 1.0 } else { 0.0 };
+                    *x += sign * m * (c2 * d - c[a] * c[k]);
+                }
+            }
+            out
+        };
+        let zero = [[0.0; 3]; 3];
+        let mut i_o = about_origin(body.mass, body.com, body.inertia, 1.0);
+        let rem = about_origin(m0, p, zero, 1.0);
+        let new_p = [self.rotor.centre[0] + radius, self.rotor.centre[1], p[2]];
+        let add = about_origin(mass, new_p, zero, 1.0);
+        for a in 0..3 {
+            for k in 0..3 {
+                i_o[a][k] += add[a][k] - rem[a][k];
+            }
+        }
+        let m_new = body.mass - m0 + mass;
+        let com: Vec3 =
+            std::array::from_fn(|a| (body.mass * body.com[a] - m0 * p[a] + mass * new_p[a]) / m_new);
+        body.inertia = about_origin(m_new, com, i_o, -1.0);
+        body.mass = m_new;
+        body.com = com;
+        self.imbalance = Some((b, new_p, mass));
+        Some(())
+    }
+
+    /// Lumped reduced-order parameters of this chain: masses and inertias
+    /// from its bodies, K_r = K_t and K_tor from its springs (static, without
+    /// gravity), D, d, K_p from the shell and rotor.
+    pub fn rom_params(&self) -> crate::params::RomParams {
+        let rb = &self.bodies[self.rotor.body];
+        let (m_b, e) = self
+            .imbalance
+            .map(|(_, p, m)| {
+                let dx = p[0] - self.rotor.centre[0];
+                let dy = p[1] - self.rotor.centre[1];
+                (m, (dx * dx + dy * dy).sqrt())
+            })
+            .unwrap_or((0.0, 0.0));
+        let dx = rb.com[0] - self.rotor.centre[0];
+        let dy = rb.com[1] - self.rotor.centre[1];
+        let i_axis = rb.inertia[2][2] + rb.mass * (dx * dx + dy * dy);
+        let k = self.lateral_stiffness();
+        crate::params::RomParams {
+            m: rb.mass - m_b,
+            m_b,
+            e,
+            i1: self.bodies[0].inertia[2][2],
+            i2: i_axis - m_b * e * e,
+            i3: 0.5 * (i_axis - m_b * e * e),
+            k_r: k,
+            k_t: k,
+            k_tor: self.torsional_stiffness(),
+            k_p: self.shell.stiffness,
+            shell_diameter: 2.0 * self.shell.inner_radius,
+            rotor_diameter: 2.0 * self.rotor.radius,
+            rho0: self.rest_offset(),
+            c_r: 0.0,
+            c_t: 0.0,
+            c_tor: 0.0,
+        }
+    }
+}

@@ -324,6 +324,25 @@ impl Rig {
     }
 }
 
+/// Reads and validates a rig file (TOML, the fields of [`Rig`]).
+pub fn load(path: &std::path::Path) -> Result<Rig, String> {
+    let file = path.display();
+    let text =
+        std::fs::read_to_string(path).map_err(|e| format!("{file}: cannot read the file: {e}"))?;
+    let rig: Rig = toml::from_str(&text).map_err(|e| {
+        let line = e
+            .span()
+            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+        match line {
+            Some(l) => format!("{file}:{l}: {}", e.message().trim()),
+            None => format!("{file}: {}", e.message().trim()),
+        }
+    })?;
+    rig.validate()
+        .map_err(|(key, value, rule)| format!("{file}: key `{key}` = {value}: {rule}"))?;
+    Ok(rig)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
