@@ -69,3 +69,362 @@ fn static_lateral_stiffness_matches_beam_theory() {
     );
     assert!((kg / wg - 1.0).abs() < 0.03, "{kg} vs {wg}");
 }
+
+fn settings(dt: f64, gravity: bool) -> RapierSettings {
+    RapierSettings {
+        dt,
+        gravity,
+        ..RapierSettings::default()
+    }
+}
+
+fn quiet_rig() -> Rig {
+    let mut rig = Rig::lab();
+    rig.imbalance.mass = 0.0;
+    rig
+}
+
+#[test]
+fn static_torsional_stiffness_is_gj_over_l() {
+    let mut rig = quiet_rig();
+    rig.rod.torsion_damping = 1.0;
+    rig.rod.bending_damping = 1.0;
+    let mut sim = RigSim::new(&chain_of(&rig), law(&rig, 0.0, 0.0), held(), settings(1e-3, false));
+    let tq = 0.05;
+    sim.add_rotor_torque(Vector::new(0.0, 0.0, tq));
+    for _ in 0..3000 {
+        sim.step();
+    }
+    let s = sim.sample();
+    let k = tq / s.alpha;
+    let want = rig.torsional_stiffness();
+    eprintln!("torsion: K = {k:.5} N m/rad, GJ/L = {want:.5}, error {:+.4} %", 100.0 * (k / want - 1.0));
+    assert!((k / want - 1.0).abs() < 0.005, "{k} vs {want}");
+}
+
+/// Period from the upward zero crossings of a signal (linear interpolation).
+fn period(t: &[f64], x: &[f64]) -> f64 {
+    let mean = x.iter().sum::<f64>() / x.len() as f64;
+    let mut crossings = Vec::new();
+    for i in 1..x.len() {
+        let (a, b) = (x[i - 1] - mean, x[i] - mean);
+        if a < 0.0 && b >= 0.0 {
+            crossings.push(t[i - 1] + (t[i] - t[i - 1]) * (-a) / (b - a));
+        }
+    }
+    assert!(crossings.len() >= 2, "fewer than two periods");
+    (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64
+}
+
+#[test]
+fn torsional_frequency_matches_theory() {
+    let mut rig = Rig::lab();
+    let mut sim = RigSim::new(&chain_of(&rig), law(&rig, 0.0, 0.0), held(), settings(1e-4, true));
+    // Twist statically, release.
+    sim.add_rotor_torque(Vector::new(0.0, 0.0, 0.02));
+    rig.rod.torsion_damping = 0.0;
+    let (mut t, mut a) = (Vec::new(), Vec::new());
+    for k in 0..4000 {
+        if k == 1 {
+            sim.clear_rotor_loads();
+        }
+        sim.step();
+        let s = sim.sample();
+        t.push(s.t);
+        a.push(s.alpha);
+    }
+    let p = period(&t, &a);
+    let i = rig.bottom_disc.inertia + rig.imbalance.mass * rig.imbalance.radius.powi(2);
+    let want = 2.0 * std::f64::consts::PI / (rig.torsional_stiffness() / i).sqrt();
+    eprintln!("torsion period {p:.6} s, theory {want:.6} s, error {:+.3} %", 100.0 * (p / want - 1.0));
+    assert!((p / want - 1.0).abs() < 0.01);
+}
+
+#[test]
+fn lateral_frequency_matches_the_gravity_stiffened_cantilever() {
+    let rig = quiet_rig();
+    let l = rig.rod.length;
+    // Rayleigh: tip mass, a third of... the cantilever's 33/140 of the rod,
+    // and the disc's tilt inertia through the tip slope 3/(2L).
+    let i_t = 0.5 * rig.bottom_disc.inertia + rig.bottom_disc.mass * rig.bottom_disc.thickness.powi(2) / 12.0;
+    let m_eff = rig.hanging_mass() + 33.0 / 140.0 * rig.rod_mass() + i_t * (1.5 / l).powi(2);
+    let want = 2.0 * std::f64::consts::PI / (rig.gravity_stiffened_lateral_stiffness() / m_eff).sqrt();
+    let want_dissertation = 2.0 * std::f64::consts::PI / (27.2f64 / rig.hanging_mass()).sqrt();
+    for n in [2usize, 4, 8] {
+        let mut r = rig.clone();
+        r.rod.segments = n;
+        let mut sim = RigSim::new(&chain_of(&r), law(&r, 0.0, 0.0), Drive::Torque(0.0), settings(2e-4, true));
+        sim.displace_rotor(0.005, 0.0);
+        let (mut t, mut x) = (Vec::new(), Vec::new());
+        for _ in 0..12000 {
+            sim.step();
+            let c = sim.rotor_centre();
+            t.push(sim.t);
+            x.push(c.x);
+        }
+        let p = period(&t, &x);
+        eprintln!(
+            "N = {n}: lateral period {p:.5} s ({:.2} rpm), cantilever+gravity {want:.5} s ({:.2} rpm), error {:+.2} %; dissertation sqrt(K_r/m) {:.2} rpm",
+            60.0 / p,
+            60.0 / want,
+            100.0 * (p / want - 1.0),
+            60.0 / want_dissertation
+        );
+        if n == 8 {
+            assert!((p / want - 1.0).abs() < 0.02, "{p} vs {want}");
+        }
+    }
+}
+
+/// Presses the rotor on the wall along +x with `push` N (no gravity, top
+/// held, damped rod); returns the sim once settled.
+fn pressed(mu_s: f64, mu_k: f64, push: f64, dt: f64) -> RigSim {
+    let mut rig = quiet_rig();
+    rig.rod.bending_damping = 2.0;
+    rig.rod.torsion_damping = 0.5;
+    let mut sim = RigSim::new(&chain_of(&rig), law(&rig, mu_s, mu_k), held(), settings(dt, false));
+    sim.displace_rotor(rig.clearance() - 1e-4, 0.0);
+    let c = sim.rotor_centre();
+    sim.add_rotor_force(Vector::new(push, 0.0, 0.0), c);
+    for _ in 0..((3.0 / dt) as usize) {
+        sim.step();
+    }
+    sim
+}
+
+#[test]
+fn static_contact_stiffness_is_kp() {
+    let rig = quiet_rig();
+    let push = 10.0;
+    let mut sim = pressed(0.0, 0.0, push, 5e-4);
+    let chain = chain_of(&rig);
+    let s = sim.sample();
+    let pen = -sim.rim().gap;
+    // Force balance: the push is carried by the rod and the wall.
+    let rod = chain.lateral_stiffness() * s.x;
+    let k = (push - rod) / pen;
+    let kp = rig.shell.contact_stiffness;
+    eprintln!(
+        "contact: penetration {pen:.4e} m, wall force {:.4} N (solver {:.4} N), K = {k:.5e} N/m vs K_p = {kp:e}, error {:+.3} %",
+        push - rod,
+        s.f_n,
+        100.0 * (k / kp - 1.0)
+    );
+    assert!((k / kp - 1.0).abs() < 0.01, "{k}");
+    assert!((s.f_n / (push - rod) - 1.0).abs() < 0.01);
+}
+
+#[test]
+fn elastic_impact_lasts_half_a_contact_period() {
+    let rig = quiet_rig();
+    let dt = 2.5e-5;
+    let mut sim = RigSim::new(&chain_of(&rig), law(&rig, 0.0, 0.0), held(), settings(dt, false));
+    sim.displace_rotor(rig.clearance() - 5e-4, 0.0);
+    sim.give_rotor_velocity(0.2, 0.0);
+    let (mut first, mut last, mut r_eff) = (None, None, Vec::new());
+    let mut v_in = 0.0;
+    for _ in 0..1200 {
+        let before = sim.rotor_centre_velocity().x;
+        sim.step();
+        if sim.contact_forces().normal > 0.0 {
+            if first.is_none() {
+                first = Some(sim.t - dt);
+                v_in = before;
+            }
+            last = Some(sim.t);
+            r_eff.push(sim.contact_effective_mass());
+        } else if first.is_some() && last.is_some() {
+            break;
+        }
+    }
+    let duration = last.unwrap() - first.unwrap();
+    let m = r_eff.iter().sum::<f64>() / r_eff.len() as f64;
+    let want = std::f64::consts::PI * (m / rig.shell.contact_stiffness).sqrt();
+    let v_out = sim.rotor_centre_velocity().x;
+    eprintln!(
+        "impact: {:.4} ms, pi sqrt(m_eff/K_p) = {:.4} ms (m_eff {m:.4} kg), error {:+.2} %, COR {:.3}",
+        duration * 1e3,
+        want * 1e3,
+        100.0 * (duration / want - 1.0),
+        -v_out / v_in
+    );
+    assert!((duration / want - 1.0).abs() < 0.02);
+}
+
+#[test]
+fn stick_holds_inside_the_cone_then_breaks_away_at_mu_s_and_slides_at_mu_k() {
+    let (mu_s, mu_k) = (0.36, 0.3);
+    let dt = 5e-4;
+    let mut sim = pressed(mu_s, mu_k, 10.0, dt);
+    let n0 = sim.contact_forces().normal;
+    // A tangential load at the rim point (no torque about the contact).
+    let apply = |sim: &mut RigSim, ft: f64| {
+        let k = sim.rim();
+        let c = sim.rotor_centre();
+        sim.clear_rotor_loads();
+        sim.add_rotor_force(Vector::new(10.0, 0.0, 0.0), c);
+        sim.add_rotor_force(Vector::new(0.0, ft, 0.0), k.point);
+    };
+    // 90 % of mu_s N for 0.5 s: no creep.
+    let mut creep: f64 = 0.0;
+    for _ in 0..((0.5 / dt) as usize) {
+        let n = sim.contact_forces().normal.max(n0 * 0.5);
+        apply(&mut sim, 0.9 * mu_s * n);
+        sim.step();
+        creep = creep.max(sim.sample().v_rel.abs());
+    }
+    eprintln!("stick at 0.9 mu_s N: max slip speed {creep:.3e} m/s, state {:?}", sim.contact_forces().state);
+    assert!(creep < 1e-6, "{creep}");
+    assert_eq!(sim.contact_forces().state, ContactState::Stick);
+    // Ramp the load: break-away at mu_s N.
+    // The largest friction the contact held before it slipped.
+    let mut ratio_at_break = None;
+    let mut held_ratio: f64 = 0.0;
+    let mut ft = 0.9 * mu_s * sim.contact_forces().normal;
+    for _ in 0..4000 {
+        ft += 2e-4;
+        apply(&mut sim, ft);
+        sim.step();
+        let f = sim.contact_forces();
+        if sim.sample().v_rel.abs() > 1e-4 {
+            ratio_at_break = Some(held_ratio);
+            break;
+        }
+        held_ratio = held_ratio.max(f.friction.length() / f.normal);
+    }
+    let r = ratio_at_break.expect("never broke away");
+    eprintln!("break-away: the largest friction held was {r:.5} N_n (mu_s = {mu_s}); applied load then {ft:.4} N");
+    assert!((r / mu_s - 1.0).abs() < 0.01, "{r}");
+    // Sliding: while the rim point slips faster than the stick threshold,
+    // the friction is mu_k N (the disc re-sticks once the rod's torsion and
+    // bending take up the load).
+    let mut kinetic = Vec::new();
+    let ft = 1.3 * mu_s * sim.contact_forces().normal;
+    let mut slipping_before = false;
+    for _ in 0..400 {
+        apply(&mut sim, ft);
+        sim.step();
+        let f = sim.contact_forces();
+        // The coefficient is chosen from the slip speed at the step's start.
+        if slipping_before && f.state == ContactState::Slip {
+            kinetic.push(f.friction.length() / f.normal);
+        }
+        slipping_before = sim.sample().v_rel.abs() > 2e-3;
+    }
+    let worst = kinetic.iter().map(|r| (r / mu_k - 1.0).abs()).fold(0.0, f64::max);
+    eprintln!(
+        "sliding: {} slipping steps, friction / N from {:.5} to {:.5} (mu_k = {mu_k})",
+        kinetic.len(),
+        kinetic.iter().cloned().fold(f64::INFINITY, f64::min),
+        kinetic.iter().cloned().fold(0.0, f64::max)
+    );
+    assert!(kinetic.len() >= 5, "too few slipping steps");
+    assert!(worst < 0.01, "{worst}");
+}
+
+#[test]
+fn rolling_on_the_wall_whirls_backward_at_d_over_d_minus_d() {
+    let rig = quiet_rig();
+    let dt = 1e-4;
+    let chain = chain_of(&rig);
+    let mut sim = RigSim::new(&chain, law(&rig, 1.5, 1.5), Drive::constant_speed(3.0), settings(dt, false));
+    sim.displace_rotor(rig.clearance() - 1e-4, 0.0);
+    let push = 20.0;
+    let (mut w0, mut a0) = (0.0, 0.0);
+    let mut max_slip: f64 = 0.0;
+    for k in 0..15000 {
+        let c = sim.rotor_centre();
+        let radial = Vector::new(c.x, c.y, 0.0).normalize();
+        sim.clear_rotor_loads();
+        sim.add_rotor_force(radial * push, c);
+        sim.step();
+        let s = sim.sample();
+        if k == 5000 {
+            w0 = s.whirl;
+            a0 = s.alpha;
+        }
+        if k > 5000 {
+            max_slip = max_slip.max(s.v_rel.abs());
+        }
+    }
+    let s = sim.sample();
+    let ratio = (s.whirl - w0) / (s.alpha - a0);
+    let want = -rig.bottom_disc.diameter / (rig.shell.inner_diameter - rig.bottom_disc.diameter);
+    eprintln!("rolling: whirl/spin {ratio:.4}, -d/(D-d) = {want:.4}, error {:+.3} %, max slip {max_slip:.2e} m/s, spin turned {:.2} rad", 100.0 * (ratio / want - 1.0), s.alpha - a0);
+    assert!((ratio / want - 1.0).abs() < 0.01);
+}
+
+/// Relative energy loss of a free lateral swing over `t` seconds.
+fn swing_energy_loss(dt: f64, t: f64) -> (f64, f64) {
+    let rig = quiet_rig();
+    let mut sim = RigSim::new(&chain_of(&rig), law(&rig, 0.0, 0.0), Drive::Torque(0.0), settings(dt, true));
+    sim.displace_rotor(0.01, 0.0);
+    let e_rest = {
+        let r = RigSim::new(&chain_of(&rig), law(&rig, 0.0, 0.0), Drive::Torque(0.0), settings(dt, true));
+        r.energy()
+    };
+    let e0 = sim.energy() - e_rest;
+    for _ in 0..((t / dt).round() as usize) {
+        sim.step();
+    }
+    let e1 = sim.energy() - e_rest;
+    let omega2 = rig.gravity_stiffened_lateral_stiffness() / rig.hanging_mass();
+    ((e0 - e1) / e0, omega2 * dt * t)
+}
+
+#[test]
+fn implicit_springs_lose_energy_as_backward_euler_predicts() {
+    let (loss1, est1) = swing_energy_loss(1e-4, 2.0);
+    let (loss2, est2) = swing_energy_loss(2e-4, 2.0);
+    eprintln!(
+        "swing energy loss over 2 s: dt 1e-4: {:.3} % (estimate omega^2 dt t = {:.3} %), dt 2e-4: {:.3} % (estimate {:.3} %), ratio {:.3}",
+        100.0 * loss1,
+        100.0 * est1,
+        100.0 * loss2,
+        100.0 * est2,
+        loss2 / loss1
+    );
+    assert!(loss1 > 0.0 && loss1 < 0.02);
+    assert!((loss2 / loss1 - 2.0).abs() < 0.3);
+    assert!((loss1 / est1 - 1.0).abs() < 0.3);
+}
+
+#[test]
+fn two_runs_give_bitwise_identical_samples() {
+    let text = std::fs::read_to_string("scenarios/default.toml").unwrap();
+    let text = text.replace("duration = 20.0", "duration = 0.5").replace("transient = 5.0", "transient = 0.1");
+    let sc = drillsim::scenario::parse(&text, "default.toml", "default").unwrap();
+    let run = || {
+        let mut m = drillsim::record::Memory::default();
+        drillsim::run::run_into(&sc, &mut m).unwrap();
+        m.samples
+    };
+    let (a, b) = (run(), run());
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x.values().map(f64::to_bits), y.values().map(f64::to_bits));
+    }
+}
+
+
+#[test]
+#[ignore]
+fn debug_pressed() {
+    for (damp, dt, push) in [(2.0, 5e-4, 10.0), (0.0, 5e-4, 10.0), (2.0, 1e-4, 10.0), (0.0, 1e-4, 1.0)] {
+        let mut rig = quiet_rig();
+        rig.rod.bending_damping = damp;
+        let mut sim = RigSim::new(&chain_of(&rig), law(&rig, 0.0, 0.0), held(), settings(dt, false));
+        sim.displace_rotor(rig.clearance() - 1e-4, 0.0);
+        let c = sim.rotor_centre();
+        sim.add_rotor_force(Vector::new(push, 0.0, 0.0), c);
+        let mut out = String::new();
+        for k in 0..400 {
+            sim.step();
+            if k % 20 == 0 || !sim.rotor_centre().x.is_finite() {
+                out += &format!(" [{k}: gap {:.2e} fn {:.3} r {:.3}]", sim.rim().gap, sim.contact_forces().normal, sim.contact_effective_mass());
+                if !sim.rotor_centre().x.is_finite() { break; }
+            }
+        }
+        eprintln!("damp {damp} dt {dt} push {push}:{out}");
+    }
+}

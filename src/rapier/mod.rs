@@ -246,7 +246,7 @@ impl RigSim {
         p.num_solver_iterations = settings.substeps.max(1);
         p.num_internal_pgs_iterations = settings.pgs_iterations.max(1);
         p.num_internal_stabilization_iterations = 0;
-        p.normalized_max_corrective_velocity = f64::MAX;
+        p.normalized_max_corrective_velocity = 1e6;
         p.max_ccd_substeps = 0;
         let friction = law.friction;
         let hook = ShellHook {
@@ -336,6 +336,22 @@ impl RigSim {
         self.sync();
     }
 
+    /// Sets the rod's joint rates so that the rotor's centre moves at about
+    /// (vx, vy) in the first bending mode shape (joint rates proportional to
+    /// their distance from the tip); the other rates are left as they are.
+    pub fn give_rotor_velocity(&mut self, vx: f64, vy: f64) {
+        let arms = self.chain.joint_arms();
+        let s2: f64 = arms.iter().map(|a| a * a).sum();
+        for (j, arm) in self.joints[1..].iter().zip(&arms) {
+            let (mb, link_id) = self.world.multibody_joints.get_mut(*j).expect("joint");
+            let a = mb.link(link_id).expect("link").assembly_id();
+            let mut v = mb.generalized_velocity_mut();
+            v[a] += vy * arm / s2;
+            v[a + 1] -= vx * arm / s2;
+        }
+        self.sync();
+    }
+
     /// Re-anchors each rod spring on the joint's true rotation vector.
     fn reanchor_springs(&mut self) {
         for (j, h) in self.chain.joints.iter().zip(&self.joints) {
@@ -363,8 +379,7 @@ impl RigSim {
             .multibody_joints
             .get(self.joints[self.chain.rotor.body])
             .expect("rotor joint");
-        let rb = &self.world.bodies[self.bodies[self.chain.rotor.body]];
-        let com = rb.center_of_mass();
+        let com = self.com(self.chain.rotor.body);
         let jac = mb.body_jacobian(link_id);
         let torque = (point - com).cross(n);
         let f = [n.x, n.y, n.z, torque.x, torque.y, torque.z];
@@ -380,9 +395,10 @@ impl RigSim {
         } else {
             (0..ndofs).filter(|&c| c != self.drive_dof).collect()
         };
+        let fallback = self.chain.bodies[self.chain.rotor.body].mass;
         if nred != kept.len() {
             // Before the first step the factorization does not exist yet.
-            return rb.mass();
+            return fallback;
         }
         let jr = nalgebra::DVector::from_iterator(kept.len(), kept.iter().map(|&c| j[c]));
         match lu.solve(&jr) {
@@ -391,10 +407,10 @@ impl RigSim {
                 if inv > 0.0 {
                     1.0 / inv
                 } else {
-                    rb.mass()
+                    fallback
                 }
             }
-            _ => rb.mass(),
+            _ => fallback,
         }
     }
 
@@ -478,6 +494,39 @@ impl RigSim {
         }
     }
 
+    /// Effective mass at the rotor's rim point along the contact normal, as
+    /// the contact solver sees it \[kg\].
+    pub fn contact_effective_mass(&self) -> f64 {
+        let k = self.rim();
+        self.effective_mass(k.point, k.normal)
+    }
+
+    /// World centre of mass of body `i` (from the chain, valid before the first step).
+    fn com(&self, i: usize) -> Vector {
+        self.body(i).position() * v3(self.chain.bodies[i].com)
+    }
+
+    /// Adds a constant external force on the rotor at a world point (it acts
+    /// until [`RigSim::clear_rotor_loads`]).
+    pub fn add_rotor_force(&mut self, force: Vector, point: Vector) {
+        let com = self.com(self.chain.rotor.body);
+        let rb = self.rotor_mut();
+        rb.add_force(force, true);
+        rb.add_torque((point - com).cross(force), true);
+    }
+
+    /// Adds a constant external torque on the rotor.
+    pub fn add_rotor_torque(&mut self, torque: Vector) {
+        self.rotor_mut().add_torque(torque, true);
+    }
+
+    /// Removes the external loads on the rotor.
+    pub fn clear_rotor_loads(&mut self) {
+        let rb = self.rotor_mut();
+        rb.reset_forces(true);
+        rb.reset_torques(true);
+    }
+
     /// Contact forces of the last step.
     pub fn contact_forces(&self) -> ContactForces {
         self.forces
@@ -517,10 +566,15 @@ impl RigSim {
     pub fn energy(&self) -> f64 {
         let g = self.world.gravity;
         let mut e = 0.0;
-        for h in &self.bodies {
+        for (i, h) in self.bodies.iter().enumerate() {
             let rb = &self.world.bodies[*h];
-            e += rb.kinetic_energy();
-            e -= rb.mass() * g.dot(rb.center_of_mass());
+            let b = &self.chain.bodies[i];
+            // Kinetic energy about the centre of mass, from the chain's mass properties.
+            let v = rb.velocity_at_point(self.com(i));
+            let w = rb.position().rotation.inverse() * rb.angvel();
+            let iw: [f64; 3] = std::array::from_fn(|a| (0..3).map(|k| b.inertia[a][k] * w[k]).sum());
+            e += 0.5 * b.mass * v.length_squared() + 0.5 * (w.x * iw[0] + w.y * iw[1] + w.z * iw[2]);
+            e -= b.mass * g.dot(self.com(i));
         }
         for (j, h) in self.chain.joints.iter().zip(&self.joints) {
             if let JointKind::Ball {
