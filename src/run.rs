@@ -87,10 +87,7 @@ pub fn run_into(sc: &Scenario, sink: &mut dyn Sink) -> std::io::Result<RunReport
         ModelKind::Liao5 => go(&system(sc, Tilt5 { p }, -1.0), sc, sink)?,
         ModelKind::Exact4 | ModelKind::Exact3 => go(&system(sc, Cartesian { p }, -1.0), sc, sink)?,
         ModelKind::Rapier => {
-            let setup = sc
-                .rig
-                .as_ref()
-                .expect("a rapier scenario carries its rig");
+            let setup = sc.rig.as_ref().expect("a rapier scenario carries its rig");
             let mut sim = RigSim::new(&setup.chain, sc.law, sc.drive, setup.settings);
             let (r, phi) = (sc.initial.rho, sc.initial.phi);
             let rest = setup.chain.rom_params().rho0;

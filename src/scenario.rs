@@ -27,10 +27,10 @@
 
 use crate::contact::{friction_pair, ContactLaw, FrictionLaw, FRICTION_PAIRS};
 use crate::params::{table, RomParams, TABLES};
-use crate::rom::engine::{Drive, Integrator, Method};
 use crate::rapier::RapierSettings;
 use crate::rig::chain::Chain;
 use crate::rig::Rig;
+use crate::rom::engine::{Drive, Integrator, Method};
 use crate::rom::PolarState;
 use serde::Deserialize;
 use std::fmt;
@@ -427,8 +427,12 @@ pub fn default_scenario() -> Scenario {
 
 /// The embedded reduced-order default scenario.
 pub fn rom_default_scenario() -> Scenario {
-    parse(ROM_DEFAULT_SCENARIO, "<embedded rom default>", "rom-default")
-        .expect("the embedded rom default scenario is valid")
+    parse(
+        ROM_DEFAULT_SCENARIO,
+        "<embedded rom default>",
+        "rom-default",
+    )
+    .expect("the embedded rom default scenario is valid")
 }
 
 /// Parses and validates scenario text; `file` names it in errors, `stem` is the default name.
@@ -506,29 +510,40 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
         rig_setup = Some(setup);
         p
     } else {
-    if let Some(u) = &r.urdf {
-        return Err(c.err("rig.urdf", format!("\"{u}\""), "a URDF rig is for model = \"rapier\""));
-    }
-    if let Some(n) = r.segments {
-        return Err(c.err("rig.segments", n, "rod segments are a setting of model = \"rapier\""));
-    }
-    if raw.rapier.is_some() {
-        return Err(c.err("rapier", "", "the [rapier] table is for model = \"rapier\""));
-    }
-    let base = match &r.table {
-        Some(name) => table(name).map(|t| t.params).ok_or_else(|| {
-            let names: Vec<_> = TABLES.iter().map(|t| t.name).collect();
-            c.err(
-                "rig.table",
-                format!("\"{name}\""),
-                format!("unknown table; shipped: {}", names.join(", ")),
-            )
-        })?,
-        None => crate::params::TABLE_3_3.params,
-    };
-    let mut p = base;
-    let set =
-        |slot: &mut f64, key: &str, v: Option<f64>, strict: bool| -> Result<(), ScenarioError> {
+        if let Some(u) = &r.urdf {
+            return Err(c.err(
+                "rig.urdf",
+                format!("\"{u}\""),
+                "a URDF rig is for model = \"rapier\"",
+            ));
+        }
+        if let Some(n) = r.segments {
+            return Err(c.err(
+                "rig.segments",
+                n,
+                "rod segments are a setting of model = \"rapier\"",
+            ));
+        }
+        if raw.rapier.is_some() {
+            return Err(c.err("rapier", "", "the [rapier] table is for model = \"rapier\""));
+        }
+        let base = match &r.table {
+            Some(name) => table(name).map(|t| t.params).ok_or_else(|| {
+                let names: Vec<_> = TABLES.iter().map(|t| t.name).collect();
+                c.err(
+                    "rig.table",
+                    format!("\"{name}\""),
+                    format!("unknown table; shipped: {}", names.join(", ")),
+                )
+            })?,
+            None => crate::params::TABLE_3_3.params,
+        };
+        let mut p = base;
+        let set = |slot: &mut f64,
+                   key: &str,
+                   v: Option<f64>,
+                   strict: bool|
+         -> Result<(), ScenarioError> {
             if let Some(x) = v {
                 *slot = if strict {
                     c.positive(key, x)?
@@ -538,73 +553,73 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
             }
             Ok(())
         };
-    set(&mut p.m, "rig.m", r.m, true)?;
-    set(&mut p.m_b, "rig.m_b", r.m_b, false)?;
-    set(&mut p.e, "rig.e", r.e, false)?;
-    set(&mut p.i1, "rig.i1", r.i1, true)?;
-    set(&mut p.i2, "rig.i2", r.i2, true)?;
-    set(&mut p.i3, "rig.i3", r.i3, true)?;
-    set(&mut p.k_r, "rig.k_r", r.k_r, true)?;
-    set(&mut p.k_t, "rig.k_t", r.k_t, true)?;
-    set(&mut p.k_tor, "rig.k_tor", r.k_tor, true)?;
-    set(&mut p.k_p, "rig.k_p", r.k_p, true)?;
-    set(
-        &mut p.shell_diameter,
-        "rig.shell_diameter",
-        r.shell_diameter,
-        true,
-    )?;
-    set(
-        &mut p.rotor_diameter,
-        "rig.rotor_diameter",
-        r.rotor_diameter,
-        true,
-    )?;
-    set(&mut p.rho0, "rig.rho0", r.rho0, false)?;
-    set(&mut p.c_r, "rig.c_r", r.c_r, false)?;
-    set(&mut p.c_t, "rig.c_t", r.c_t, false)?;
-    set(&mut p.c_tor, "rig.c_tor", r.c_tor, false)?;
-    if p.rotor_diameter >= p.shell_diameter {
-        let key = if r.rotor_diameter.is_some() {
-            "rig.rotor_diameter"
-        } else {
-            "rig.shell_diameter"
-        };
-        return Err(c.err(
-            key,
-            if key == "rig.rotor_diameter" {
-                p.rotor_diameter
+        set(&mut p.m, "rig.m", r.m, true)?;
+        set(&mut p.m_b, "rig.m_b", r.m_b, false)?;
+        set(&mut p.e, "rig.e", r.e, false)?;
+        set(&mut p.i1, "rig.i1", r.i1, true)?;
+        set(&mut p.i2, "rig.i2", r.i2, true)?;
+        set(&mut p.i3, "rig.i3", r.i3, true)?;
+        set(&mut p.k_r, "rig.k_r", r.k_r, true)?;
+        set(&mut p.k_t, "rig.k_t", r.k_t, true)?;
+        set(&mut p.k_tor, "rig.k_tor", r.k_tor, true)?;
+        set(&mut p.k_p, "rig.k_p", r.k_p, true)?;
+        set(
+            &mut p.shell_diameter,
+            "rig.shell_diameter",
+            r.shell_diameter,
+            true,
+        )?;
+        set(
+            &mut p.rotor_diameter,
+            "rig.rotor_diameter",
+            r.rotor_diameter,
+            true,
+        )?;
+        set(&mut p.rho0, "rig.rho0", r.rho0, false)?;
+        set(&mut p.c_r, "rig.c_r", r.c_r, false)?;
+        set(&mut p.c_t, "rig.c_t", r.c_t, false)?;
+        set(&mut p.c_tor, "rig.c_tor", r.c_tor, false)?;
+        if p.rotor_diameter >= p.shell_diameter {
+            let key = if r.rotor_diameter.is_some() {
+                "rig.rotor_diameter"
             } else {
-                p.shell_diameter
-            },
-            format!(
+                "rig.shell_diameter"
+            };
+            return Err(c.err(
+                key,
+                if key == "rig.rotor_diameter" {
+                    p.rotor_diameter
+                } else {
+                    p.shell_diameter
+                },
+                format!(
                 "the rotor (d = {} m) must be smaller than the shell's inner diameter (D = {} m)",
                 p.rotor_diameter, p.shell_diameter
             ),
-        ));
-    }
-    if p.e > p.rotor_radius() {
-        return Err(c.err(
-            "rig.e",
-            p.e,
-            format!(
-                "the unbalanced mass must sit on the rotor: e <= d/2 = {} m",
-                p.rotor_radius()
-            ),
-        ));
-    }
-    if p.rho0 >= 0.5 * p.shell_diameter {
-        return Err(c.err(
-            "rig.rho0",
-            p.rho0,
-            format!(
-                "the rest position must be inside the shell: rho0 < D/2 = {} m",
-                0.5 * p.shell_diameter
-            ),
-        ));
-    }
+            ));
+        }
+        if p.e > p.rotor_radius() {
+            return Err(c.err(
+                "rig.e",
+                p.e,
+                format!(
+                    "the unbalanced mass must sit on the rotor: e <= d/2 = {} m",
+                    p.rotor_radius()
+                ),
+            ));
+        }
+        if p.rho0 >= 0.5 * p.shell_diameter {
+            return Err(c.err(
+                "rig.rho0",
+                p.rho0,
+                format!(
+                    "the rest position must be inside the shell: rho0 < D/2 = {} m",
+                    0.5 * p.shell_diameter
+                ),
+            ));
+        }
 
-    p
+        p
     };
 
     // Contact.
@@ -948,7 +963,11 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
             return Err(c.err("output.sample_rate", sample_rate, format!("above what the integrator gives: the rig with dt = {dt} s yields at most {} samples/s", 1.0 / dt)));
         }
         if dt >= duration {
-            return Err(c.err("rapier.dt", dt, format!("must be shorter than the duration ({duration} s)")));
+            return Err(c.err(
+                "rapier.dt",
+                dt,
+                format!("must be shorter than the duration ({duration} s)"),
+            ));
         }
     }
     if let Method::Rk4 { dt } = method {
@@ -1025,25 +1044,34 @@ fn rapier_rig(
         Some(u) => {
             let given = Path::new(u);
             let beside = Path::new(file).parent().map(|d| d.join(u));
-            let path = if given.is_absolute() || given.exists() {
-                given.to_path_buf()
-            } else {
-                match beside {
-                    Some(b) if b.exists() => b,
-                    _ if u == "models/lab-rig.urdf" => {
-                        let chain = crate::rig::urdf::read_str(LAB_RIG_URDF, "<embedded models/lab-rig.urdf>")
-                            .map_err(|e| c.err("rig.urdf", format!("\"{u}\""), format!("refused: {e}")))?;
-                        return finish_rapier(c, raw, "<embedded models/lab-rig.urdf>".into(), chain);
-                    }
-                    _ => {
-                        return Err(c.err(
+            let path =
+                if given.is_absolute() || given.exists() {
+                    given.to_path_buf()
+                } else {
+                    match beside {
+                        Some(b) if b.exists() => b,
+                        _ if u == "models/lab-rig.urdf" => {
+                            let chain = crate::rig::urdf::read_str(
+                                LAB_RIG_URDF,
+                                "<embedded models/lab-rig.urdf>",
+                            )
+                            .map_err(|e| {
+                                c.err("rig.urdf", format!("\"{u}\""), format!("refused: {e}"))
+                            })?;
+                            return finish_rapier(
+                                c,
+                                raw,
+                                "<embedded models/lab-rig.urdf>".into(),
+                                chain,
+                            );
+                        }
+                        _ => return Err(c.err(
                             "rig.urdf",
                             format!("\"{u}\""),
                             "no such file (looked in the current folder and beside the scenario)",
-                        ))
+                        )),
                     }
-                }
-            };
+                };
             if r.segments.is_some() || r.rho0.is_some() {
                 return Err(c.err(
                     if r.segments.is_some() { "rig.segments" } else { "rig.rho0" },
@@ -1051,9 +1079,8 @@ fn rapier_rig(
                     "the URDF fixes the rod's discretization and shape; write a new one with `drillsim model`",
                 ));
             }
-            let chain = crate::rig::urdf::read(&path).map_err(|e| {
-                c.err("rig.urdf", format!("\"{u}\""), format!("refused: {e}"))
-            })?;
+            let chain = crate::rig::urdf::read(&path)
+                .map_err(|e| c.err("rig.urdf", format!("\"{u}\""), format!("refused: {e}")))?;
             (path.display().to_string(), chain)
         }
         None => {
@@ -1072,7 +1099,10 @@ fn rapier_rig(
                 };
                 return Err(c.err(&key, value, rule));
             }
-            ("built-in lab rig".to_string(), crate::rig::urdf::chain_of(&rig))
+            (
+                "built-in lab rig".to_string(),
+                crate::rig::urdf::chain_of(&rig),
+            )
         }
     };
     finish_rapier(c, raw, source, chain)
@@ -1109,9 +1139,9 @@ fn finish_rapier(
                 ),
             ));
         }
-        chain.set_imbalance(m_b, e).ok_or_else(|| {
-            c.err("rig.m_b", m_b, "the URDF has no `imbalance` link to change")
-        })?;
+        chain
+            .set_imbalance(m_b, e)
+            .ok_or_else(|| c.err("rig.m_b", m_b, "the URDF has no `imbalance` link to change"))?;
     }
     if let Some(k) = r.k_p {
         chain.shell.stiffness = c.positive("rig.k_p", k)?;
@@ -1122,12 +1152,23 @@ fn finish_rapier(
     let settings = RapierSettings {
         dt: c.positive("rapier.dt", get(|x| x.dt).unwrap_or(d.dt))?,
         substeps: rr.and_then(|x| x.substeps).unwrap_or(d.substeps),
-        pgs_iterations: rr.and_then(|x| x.pgs_iterations).unwrap_or(d.pgs_iterations),
-        stick_speed: c.positive("rapier.stick_speed", get(|x| x.stick_speed).unwrap_or(d.stick_speed))?,
+        pgs_iterations: rr
+            .and_then(|x| x.pgs_iterations)
+            .unwrap_or(d.pgs_iterations),
+        stick_speed: c.positive(
+            "rapier.stick_speed",
+            get(|x| x.stick_speed).unwrap_or(d.stick_speed),
+        )?,
         gravity: rr.and_then(|x| x.gravity).unwrap_or(d.gravity),
-        frame_rate: c.non_negative("rapier.frame_rate", get(|x| x.frame_rate).unwrap_or(d.frame_rate))?,
+        frame_rate: c.non_negative(
+            "rapier.frame_rate",
+            get(|x| x.frame_rate).unwrap_or(d.frame_rate),
+        )?,
     };
-    for (key, n) in [("rapier.substeps", settings.substeps), ("rapier.pgs_iterations", settings.pgs_iterations)] {
+    for (key, n) in [
+        ("rapier.substeps", settings.substeps),
+        ("rapier.pgs_iterations", settings.pgs_iterations),
+    ] {
         if n == 0 || n > 64 {
             return Err(c.err(key, n, "must be an integer from 1 to 64"));
         }

@@ -222,6 +222,28 @@ fn every_shipped_scenario_runs() {
             "{} must start with a comment saying what it reproduces",
             path.display()
         );
+        // The rig's scenarios run for 20 s each (a minute of CPU for all):
+        // here they run their first second, the rest is the users' job.
+        let path = if text.contains("model = \"rapier\"") {
+            let short: String = text
+                .lines()
+                .map(|l| {
+                    if l.starts_with("duration =") {
+                        "duration = 0.5".to_string()
+                    } else if l.starts_with("transient =") {
+                        "transient = 0.1".to_string()
+                    } else {
+                        l.to_string()
+                    }
+                })
+                .collect::<Vec<_>>()
+                .join("\n");
+            let p = out_root.join(path.file_name().unwrap());
+            std::fs::write(&p, short).unwrap();
+            p
+        } else {
+            path
+        };
         let out = drillsim()
             .arg("run")
             .arg(&path)

@@ -89,7 +89,12 @@ fn static_torsional_stiffness_is_gj_over_l() {
     let mut rig = quiet_rig();
     rig.rod.torsion_damping = 1.0;
     rig.rod.bending_damping = 1.0;
-    let mut sim = RigSim::new(&chain_of(&rig), law(&rig, 0.0, 0.0), held(), settings(1e-3, false));
+    let mut sim = RigSim::new(
+        &chain_of(&rig),
+        law(&rig, 0.0, 0.0),
+        held(),
+        settings(1e-3, false),
+    );
     let tq = 0.05;
     sim.add_rotor_torque(Vector::new(0.0, 0.0, tq));
     for _ in 0..3000 {
@@ -98,7 +103,10 @@ fn static_torsional_stiffness_is_gj_over_l() {
     let s = sim.sample();
     let k = tq / s.alpha;
     let want = rig.torsional_stiffness();
-    eprintln!("torsion: K = {k:.5} N m/rad, GJ/L = {want:.5}, error {:+.4} %", 100.0 * (k / want - 1.0));
+    eprintln!(
+        "torsion: K = {k:.5} N m/rad, GJ/L = {want:.5}, error {:+.4} %",
+        100.0 * (k / want - 1.0)
+    );
     assert!((k / want - 1.0).abs() < 0.005, "{k} vs {want}");
 }
 
@@ -119,7 +127,12 @@ fn period(t: &[f64], x: &[f64]) -> f64 {
 #[test]
 fn torsional_frequency_matches_theory() {
     let mut rig = Rig::lab();
-    let mut sim = RigSim::new(&chain_of(&rig), law(&rig, 0.0, 0.0), held(), settings(1e-4, true));
+    let mut sim = RigSim::new(
+        &chain_of(&rig),
+        law(&rig, 0.0, 0.0),
+        held(),
+        settings(1e-4, true),
+    );
     // Twist statically, release.
     sim.add_rotor_torque(Vector::new(0.0, 0.0, 0.02));
     rig.rod.torsion_damping = 0.0;
@@ -136,7 +149,10 @@ fn torsional_frequency_matches_theory() {
     let p = period(&t, &a);
     let i = rig.bottom_disc.inertia + rig.imbalance.mass * rig.imbalance.radius.powi(2);
     let want = 2.0 * std::f64::consts::PI / (rig.torsional_stiffness() / i).sqrt();
-    eprintln!("torsion period {p:.6} s, theory {want:.6} s, error {:+.3} %", 100.0 * (p / want - 1.0));
+    eprintln!(
+        "torsion period {p:.6} s, theory {want:.6} s, error {:+.3} %",
+        100.0 * (p / want - 1.0)
+    );
     assert!((p / want - 1.0).abs() < 0.01);
 }
 
@@ -146,14 +162,21 @@ fn lateral_frequency_matches_the_gravity_stiffened_cantilever() {
     let l = rig.rod.length;
     // Rayleigh: tip mass, a third of... the cantilever's 33/140 of the rod,
     // and the disc's tilt inertia through the tip slope 3/(2L).
-    let i_t = 0.5 * rig.bottom_disc.inertia + rig.bottom_disc.mass * rig.bottom_disc.thickness.powi(2) / 12.0;
+    let i_t = 0.5 * rig.bottom_disc.inertia
+        + rig.bottom_disc.mass * rig.bottom_disc.thickness.powi(2) / 12.0;
     let m_eff = rig.hanging_mass() + 33.0 / 140.0 * rig.rod_mass() + i_t * (1.5 / l).powi(2);
-    let want = 2.0 * std::f64::consts::PI / (rig.gravity_stiffened_lateral_stiffness() / m_eff).sqrt();
+    let want =
+        2.0 * std::f64::consts::PI / (rig.gravity_stiffened_lateral_stiffness() / m_eff).sqrt();
     let want_dissertation = 2.0 * std::f64::consts::PI / (27.2f64 / rig.hanging_mass()).sqrt();
     for n in [2usize, 4, 8] {
         let mut r = rig.clone();
         r.rod.segments = n;
-        let mut sim = RigSim::new(&chain_of(&r), law(&r, 0.0, 0.0), Drive::Torque(0.0), settings(2e-4, true));
+        let mut sim = RigSim::new(
+            &chain_of(&r),
+            law(&r, 0.0, 0.0),
+            Drive::Torque(0.0),
+            settings(2e-4, true),
+        );
         sim.displace_rotor(0.005, 0.0);
         let (mut t, mut x) = (Vec::new(), Vec::new());
         for _ in 0..12000 {
@@ -182,7 +205,12 @@ fn pressed(mu_s: f64, mu_k: f64, push: f64, dt: f64) -> RigSim {
     let mut rig = quiet_rig();
     rig.rod.bending_damping = 2.0;
     rig.rod.torsion_damping = 0.5;
-    let mut sim = RigSim::new(&chain_of(&rig), law(&rig, mu_s, mu_k), held(), settings(dt, false));
+    let mut sim = RigSim::new(
+        &chain_of(&rig),
+        law(&rig, mu_s, mu_k),
+        held(),
+        settings(dt, false),
+    );
     sim.displace_rotor(rig.clearance() - 1e-4, 0.0);
     let c = sim.rotor_centre();
     sim.add_rotor_force(Vector::new(push, 0.0, 0.0), c);
@@ -218,7 +246,12 @@ fn static_contact_stiffness_is_kp() {
 fn elastic_impact_lasts_half_a_contact_period() {
     let rig = quiet_rig();
     let dt = 2.5e-5;
-    let mut sim = RigSim::new(&chain_of(&rig), law(&rig, 0.0, 0.0), held(), settings(dt, false));
+    let mut sim = RigSim::new(
+        &chain_of(&rig),
+        law(&rig, 0.0, 0.0),
+        held(),
+        settings(dt, false),
+    );
     sim.displace_rotor(rig.clearance() - 5e-4, 0.0);
     sim.give_rotor_velocity(0.2, 0.0);
     let (mut first, mut last, mut r_eff) = (None, None, Vec::new());
@@ -273,7 +306,10 @@ fn stick_holds_inside_the_cone_then_breaks_away_at_mu_s_and_slides_at_mu_k() {
         sim.step();
         creep = creep.max(sim.sample().v_rel.abs());
     }
-    eprintln!("stick at 0.9 mu_s N: max slip speed {creep:.3e} m/s, state {:?}", sim.contact_forces().state);
+    eprintln!(
+        "stick at 0.9 mu_s N: max slip speed {creep:.3e} m/s, state {:?}",
+        sim.contact_forces().state
+    );
     assert!(creep < 1e-6, "{creep}");
     assert_eq!(sim.contact_forces().state, ContactState::Stick);
     // Ramp the load: break-away at mu_s N.
@@ -311,7 +347,10 @@ fn stick_holds_inside_the_cone_then_breaks_away_at_mu_s_and_slides_at_mu_k() {
         }
         slipping_before = sim.sample().v_rel.abs() > 2e-3;
     }
-    let worst = kinetic.iter().map(|r| (r / mu_k - 1.0).abs()).fold(0.0, f64::max);
+    let worst = kinetic
+        .iter()
+        .map(|r| (r / mu_k - 1.0).abs())
+        .fold(0.0, f64::max);
     eprintln!(
         "sliding: {} slipping steps, friction / N from {:.5} to {:.5} (mu_k = {mu_k})",
         kinetic.len(),
@@ -327,7 +366,12 @@ fn rolling_on_the_wall_whirls_backward_at_d_over_d_minus_d() {
     let rig = quiet_rig();
     let dt = 1e-4;
     let chain = chain_of(&rig);
-    let mut sim = RigSim::new(&chain, law(&rig, 1.5, 1.5), Drive::constant_speed(3.0), settings(dt, false));
+    let mut sim = RigSim::new(
+        &chain,
+        law(&rig, 1.5, 1.5),
+        Drive::constant_speed(3.0),
+        settings(dt, false),
+    );
     sim.displace_rotor(rig.clearance() - 1e-4, 0.0);
     let push = 20.0;
     let (mut w0, mut a0) = (0.0, 0.0);
@@ -357,10 +401,20 @@ fn rolling_on_the_wall_whirls_backward_at_d_over_d_minus_d() {
 /// Relative energy loss of a free lateral swing over `t` seconds.
 fn swing_energy_loss(dt: f64, t: f64) -> (f64, f64) {
     let rig = quiet_rig();
-    let mut sim = RigSim::new(&chain_of(&rig), law(&rig, 0.0, 0.0), Drive::Torque(0.0), settings(dt, true));
+    let mut sim = RigSim::new(
+        &chain_of(&rig),
+        law(&rig, 0.0, 0.0),
+        Drive::Torque(0.0),
+        settings(dt, true),
+    );
     sim.displace_rotor(0.01, 0.0);
     let e_rest = {
-        let r = RigSim::new(&chain_of(&rig), law(&rig, 0.0, 0.0), Drive::Torque(0.0), settings(dt, true));
+        let r = RigSim::new(
+            &chain_of(&rig),
+            law(&rig, 0.0, 0.0),
+            Drive::Torque(0.0),
+            settings(dt, true),
+        );
         r.energy()
     };
     let e0 = sim.energy() - e_rest;
@@ -392,7 +446,9 @@ fn implicit_springs_lose_energy_as_backward_euler_predicts() {
 #[test]
 fn two_runs_give_bitwise_identical_samples() {
     let text = std::fs::read_to_string("scenarios/default.toml").unwrap();
-    let text = text.replace("duration = 20.0", "duration = 0.5").replace("transient = 5.0", "transient = 0.1");
+    let text = text
+        .replace("duration = 20.0", "duration = 0.5")
+        .replace("transient = 5.0", "transient = 0.1");
     let sc = drillsim::scenario::parse(&text, "default.toml", "default").unwrap();
     let run = || {
         let mut m = drillsim::record::Memory::default();
@@ -406,14 +462,23 @@ fn two_runs_give_bitwise_identical_samples() {
     }
 }
 
-
 #[test]
 #[ignore]
 fn debug_pressed() {
-    for (damp, dt, push) in [(2.0, 5e-4, 10.0), (0.0, 5e-4, 10.0), (2.0, 1e-4, 10.0), (0.0, 1e-4, 1.0)] {
+    for (damp, dt, push) in [
+        (2.0, 5e-4, 10.0),
+        (0.0, 5e-4, 10.0),
+        (2.0, 1e-4, 10.0),
+        (0.0, 1e-4, 1.0),
+    ] {
         let mut rig = quiet_rig();
         rig.rod.bending_damping = damp;
-        let mut sim = RigSim::new(&chain_of(&rig), law(&rig, 0.0, 0.0), held(), settings(dt, false));
+        let mut sim = RigSim::new(
+            &chain_of(&rig),
+            law(&rig, 0.0, 0.0),
+            held(),
+            settings(dt, false),
+        );
         sim.displace_rotor(rig.clearance() - 1e-4, 0.0);
         let c = sim.rotor_centre();
         sim.add_rotor_force(Vector::new(push, 0.0, 0.0), c);
@@ -421,8 +486,15 @@ fn debug_pressed() {
         for k in 0..400 {
             sim.step();
             if k % 20 == 0 || !sim.rotor_centre().x.is_finite() {
-                out += &format!(" [{k}: gap {:.2e} fn {:.3} r {:.3}]", sim.rim().gap, sim.contact_forces().normal, sim.contact_effective_mass());
-                if !sim.rotor_centre().x.is_finite() { break; }
+                out += &format!(
+                    " [{k}: gap {:.2e} fn {:.3} r {:.3}]",
+                    sim.rim().gap,
+                    sim.contact_forces().normal,
+                    sim.contact_effective_mass()
+                );
+                if !sim.rotor_centre().x.is_finite() {
+                    break;
+                }
             }
         }
         eprintln!("damp {damp} dt {dt} push {push}:{out}");

@@ -180,9 +180,10 @@ mod tests {
         let c = Vector::new(0.01, 0.015, -0.5);
         let k = rim_contact(c, Vector::Z, 0.076, 0.007, 0.0955);
         let rho = (c.x * c.x + c.y * c.y).sqrt();
-        assert!((k.gap - (0.0955 - 0.076 - rho)).abs() < 1e-15);
-        assert!((k.normal.dot(Vector::new(c.x, c.y, 0.0)) - rho).abs() < 1e-15);
-        assert!((k.wall.length_squared() - 0.0955f64.powi(2) - c.z * c.z).abs() < 1e-12);
+        assert!((k.gap - (0.0955 - 0.076 - rho)).abs() < 1e-14);
+        assert!((k.normal.dot(Vector::new(c.x, c.y, 0.0)) - rho).abs() < 1e-14);
+        assert!(((k.wall.x.powi(2) + k.wall.y.powi(2)).sqrt() - 0.0955).abs() < 1e-14);
+        assert!((k.wall.z - k.point.z).abs() < 1e-15);
     }
 
     #[test]

@@ -229,8 +229,9 @@ impl Chain {
             }
         }
         let m_new = body.mass - m0 + mass;
-        let com: Vec3 =
-            std::array::from_fn(|a| (body.mass * body.com[a] - m0 * p[a] + mass * new_p[a]) / m_new);
+        let com: Vec3 = std::array::from_fn(|a| {
+            (body.mass * body.com[a] - m0 * p[a] + mass * new_p[a]) / m_new
+        });
         body.inertia = about_origin(m_new, com, i_o, -1.0);
         body.mass = m_new;
         body.com = com;
