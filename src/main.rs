@@ -67,6 +67,10 @@ enum Command {
         /// Repetitions of each single-run benchmark.
         #[arg(long, default_value_t = 7)]
         reps: usize,
+        /// Which engine: rom (the reduced-order models), rapier (the
+        /// multibody rig's cost per step and impact accuracy), or all.
+        #[arg(long, default_value = "rom", value_parser = ["rom", "rapier", "all"])]
+        engine: String,
     },
 }
 
@@ -225,7 +229,14 @@ fn main() -> ExitCode {
                 },
             }
         }
-        Command::Bench { reps } => {
+        Command::Bench { reps, engine } => {
+            if engine != "rom" {
+                let (costs, impacts) = drillsim::rapier::bench::suite(reps.clamp(1, 3));
+                print!("{}", drillsim::rapier::bench::report(&costs, &impacts));
+                if engine == "rapier" {
+                    return ExitCode::SUCCESS;
+                }
+            }
             for r in drillsim::bench::rom_suite(reps.max(1)) {
                 println!(
                     "{:<62} median {:>9.3} ms  min {:>9.3} ms  ({} steps, {} evaluations)",

@@ -218,6 +218,7 @@ struct RawRapier {
     stick_speed: Option<f64>,
     gravity: Option<bool>,
     frame_rate: Option<f64>,
+    contact_numerical_damping: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -1164,7 +1165,17 @@ fn finish_rapier(
             "rapier.frame_rate",
             get(|x| x.frame_rate).unwrap_or(d.frame_rate),
         )?,
+        contact_numerical_damping: get(|x| x.contact_numerical_damping)
+            .unwrap_or(d.contact_numerical_damping),
     };
+    let x = settings.contact_numerical_damping;
+    if !(x > 0.0 && x <= 1.0) {
+        return Err(c.err(
+            "rapier.contact_numerical_damping",
+            x,
+            "must be in (0, 1]: the fraction of backward Euler's contact damping kept",
+        ));
+    }
     for (key, n) in [
         ("rapier.substeps", settings.substeps),
         ("rapier.pgs_iterations", settings.pgs_iterations),

@@ -245,43 +245,26 @@ fn static_contact_stiffness_is_kp() {
 #[test]
 fn elastic_impact_lasts_half_a_contact_period() {
     let rig = quiet_rig();
-    let dt = 2.5e-5;
-    let mut sim = RigSim::new(
-        &chain_of(&rig),
-        law(&rig, 0.0, 0.0),
-        held(),
-        settings(dt, false),
-    );
-    sim.displace_rotor(rig.clearance() - 5e-4, 0.0);
-    sim.give_rotor_velocity(0.2, 0.0);
-    let (mut first, mut last, mut r_eff) = (None, None, Vec::new());
-    let mut v_in = 0.0;
-    for _ in 0..1200 {
-        let before = sim.rotor_centre_velocity().x;
-        sim.step();
-        if sim.contact_forces().normal > 0.0 {
-            if first.is_none() {
-                first = Some(sim.t - dt);
-                v_in = before;
-            }
-            last = Some(sim.t);
-            r_eff.push(sim.contact_effective_mass());
-        } else if first.is_some() && last.is_some() {
-            break;
-        }
+    for dt in [2.5e-5, 1e-4] {
+        let i = drillsim::rapier::bench::impact(dt, 0.2);
+        // Half the period of the contact spring on the effective mass.
+        let want = std::f64::consts::PI * (i.effective_mass / rig.shell.contact_stiffness).sqrt();
+        eprintln!(
+            "impact at dt {dt:e}: {:.4} ms, pi sqrt(m_eff/K_p) = {:.4} ms (m_eff {:.4} kg), error {:+.2} %, COR {:.3}",
+            i.duration * 1e3,
+            want * 1e3,
+            i.effective_mass,
+            100.0 * (i.duration / want - 1.0),
+            i.restitution
+        );
+        assert!((i.duration / want - 1.0).abs() < 0.02);
+        // Elastic: what the impact loses goes into the rod's own vibration.
+        assert!(
+            i.restitution > 0.9 && i.restitution <= 1.0,
+            "{}",
+            i.restitution
+        );
     }
-    let duration = last.unwrap() - first.unwrap();
-    let m = r_eff.iter().sum::<f64>() / r_eff.len() as f64;
-    let want = std::f64::consts::PI * (m / rig.shell.contact_stiffness).sqrt();
-    let v_out = sim.rotor_centre_velocity().x;
-    eprintln!(
-        "impact: {:.4} ms, pi sqrt(m_eff/K_p) = {:.4} ms (m_eff {m:.4} kg), error {:+.2} %, COR {:.3}",
-        duration * 1e3,
-        want * 1e3,
-        100.0 * (duration / want - 1.0),
-        -v_out / v_in
-    );
-    assert!((duration / want - 1.0).abs() < 0.02);
 }
 
 #[test]
@@ -459,44 +442,5 @@ fn two_runs_give_bitwise_identical_samples() {
     assert_eq!(a.len(), b.len());
     for (x, y) in a.iter().zip(&b) {
         assert_eq!(x.values().map(f64::to_bits), y.values().map(f64::to_bits));
-    }
-}
-
-#[test]
-#[ignore]
-fn debug_pressed() {
-    for (damp, dt, push) in [
-        (2.0, 5e-4, 10.0),
-        (0.0, 5e-4, 10.0),
-        (2.0, 1e-4, 10.0),
-        (0.0, 1e-4, 1.0),
-    ] {
-        let mut rig = quiet_rig();
-        rig.rod.bending_damping = damp;
-        let mut sim = RigSim::new(
-            &chain_of(&rig),
-            law(&rig, 0.0, 0.0),
-            held(),
-            settings(dt, false),
-        );
-        sim.displace_rotor(rig.clearance() - 1e-4, 0.0);
-        let c = sim.rotor_centre();
-        sim.add_rotor_force(Vector::new(push, 0.0, 0.0), c);
-        let mut out = String::new();
-        for k in 0..400 {
-            sim.step();
-            if k % 20 == 0 || !sim.rotor_centre().x.is_finite() {
-                out += &format!(
-                    " [{k}: gap {:.2e} fn {:.3} r {:.3}]",
-                    sim.rim().gap,
-                    sim.contact_forces().normal,
-                    sim.contact_effective_mass()
-                );
-                if !sim.rotor_centre().x.is_finite() {
-                    break;
-                }
-            }
-        }
-        eprintln!("damp {damp} dt {dt} push {push}:{out}");
     }
 }

@@ -15,6 +15,7 @@
 //!   contact, so every step sets `omega = sqrt(K_p / r)` from the multibody's
 //!   Jacobian and augmented mass matrix (one contact point, no relax pass).
 
+pub mod bench;
 pub mod hook;
 
 use crate::contact::{ContactLaw, ContactState};
@@ -42,6 +43,9 @@ pub struct RapierSettings {
     pub gravity: bool,
     /// 3-D frames per simulated second sent to sinks.
     pub frame_rate: f64,
+    /// Fraction of the backward-Euler numerical damping of the contact
+    /// spring that is kept (0 < x <= 1; 1 is Rapier's plain soft contact).
+    pub contact_numerical_damping: f64,
 }
 
 impl Default for RapierSettings {
@@ -53,6 +57,7 @@ impl Default for RapierSettings {
             stick_speed: 1e-3,
             gravity: true,
             frame_rate: 60.0,
+            contact_numerical_damping: 0.02,
         }
     }
 }
@@ -228,8 +233,8 @@ impl RigSim {
                     for k in 0..3 {
                         link.joint.set_spring(3 + k, stiffness[k], rest[k]);
                     }
-                    for k in 0..3 {
-                        mb.damping_mut()[a + k] = damping[k];
+                    for (k, c) in damping.iter().enumerate() {
+                        mb.damping_mut()[a + k] = *c;
                     }
                 }
             }
@@ -423,7 +428,13 @@ impl RigSim {
         let k = self.hook.contact(&self.world.bodies);
         let r = self.effective_mass(k.point, k.normal);
         let omega = (self.law.k_p / r).sqrt();
-        let zeta = self.law.c_p / (2.0 * (self.law.k_p * r).sqrt());
+        // Rapier's soft contact is a backward-Euler spring-damper: it adds a
+        // numerical damping h K_p (COR 0.88 at dt = 1e-4). Remove all but the
+        // kept fraction of it, which leaves the contact spring integrated
+        // nearly symplectically (COR independent of dt, see `bench`).
+        let h = dt / self.settings.substeps.max(1) as f64;
+        let zeta = self.law.c_p / (2.0 * (self.law.k_p * r).sqrt())
+            - 0.5 * (1.0 - self.settings.contact_numerical_damping) * omega * h;
         self.world.integration_parameters.static_contact_softness =
             SpringCoefficients::new(omega / std::f64::consts::TAU, zeta);
         self.world.step_with_events(&self.hook, &());

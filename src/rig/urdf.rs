@@ -321,8 +321,11 @@ pub fn read(path: &Path) -> Result<Chain, UrdfError> {
     read_str(&text, &file)
 }
 
-/// Extension elements: name, attributes.
-fn extensions(text: &str) -> Result<Vec<(String, HashMap<String, String>)>, String> {
+/// An extension element: its local name and attributes.
+type Extension = (String, HashMap<String, String>);
+
+/// The `drillsim:` extension elements of a URDF text.
+fn extensions(text: &str) -> Result<Vec<Extension>, String> {
     use quick_xml::events::Event;
     let mut reader = quick_xml::Reader::from_str(text);
     let mut out = Vec::new();
@@ -548,15 +551,15 @@ pub fn read_str(text: &str, file: &str) -> Result<Chain, UrdfError> {
                 [ii.ixy, ii.iyy, ii.iyz],
                 [ii.ixz, ii.iyz, ii.izz],
             ];
-            let mut rot = [[0.0; 3]; 3];
-            for a in 0..3 {
-                for c in 0..3 {
-                    rot[a][c] = (0..3)
+            // R I R^T: the inertia in the link's axes.
+            let rot: [[f64; 3]; 3] = std::array::from_fn(|a| {
+                std::array::from_fn(|c| {
+                    (0..3)
                         .flat_map(|k| (0..3).map(move |m| (k, m)))
                         .map(|(k, m)| f.r[a][k] * local[k][m] * f.r[c][m])
-                        .sum();
-                }
-            }
+                        .sum()
+                })
+            });
             if inert.mass.value < 0.0 {
                 return Err(err(
                     &format!("link \"{link}\""),
