@@ -1,0 +1,80 @@
+//! Test support: a Python virtual environment with pinned packages, made on
+//! first use (so `cargo test --release` works on a fresh machine with
+//! python3 and network access) and reused afterwards.
+//!
+//! `DRILLSIM_VENV` names the folder (`.ci/run` keeps it beside the build
+//! cache); by default it is `target/tmp/drillsim-venv`. A venv that cannot be
+//! made is a test failure with the reason, never a silent skip.
+
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+use std::process::Command;
+
+/// The venv folder.
+pub fn venv_dir() -> PathBuf {
+    std::env::var_os("DRILLSIM_VENV")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("drillsim-venv"))
+}
+
+fn run(cmd: &mut Command, what: &str) {
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("{what}: cannot start: {e}"));
+    assert!(
+        out.status.success(),
+        "{what} failed:\n{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// A Python interpreter in the venv in which `import_name` imports, after
+/// `pip install`ing `requirement` (pinned, e.g. `yourdfpy==0.0.60`) if needed.
+pub fn python_with(requirement: &str, import_name: &str) -> PathBuf {
+    let dir = venv_dir();
+    let python = dir.join("bin").join("python");
+    let imports = |py: &PathBuf| {
+        Command::new(py)
+            .args(["-c", &format!("import {import_name}")])
+            .output()
+            .map(|o| o.status.success())
+            .unwrap_or(false)
+    };
+    if python.exists() && imports(&python) {
+        return python;
+    }
+    // One maker at a time (tests run in parallel, in several binaries).
+    std::fs::create_dir_all(dir.parent().unwrap()).unwrap();
+    let lock = dir.with_extension("lock");
+    let mut waited = 0;
+    while std::fs::create_dir(&lock).is_err() {
+        std::thread::sleep(std::time::Duration::from_millis(500));
+        waited += 1;
+        assert!(waited < 1200, "waited 10 min for {}", lock.display());
+    }
+    let result = std::panic::catch_unwind(|| {
+        if !python.exists() {
+            run(
+                Command::new("python3").args(["-m", "venv"]).arg(&dir),
+                "python3 -m venv (install python3 with its venv module)",
+            );
+        }
+        if !imports(&python) {
+            run(
+                Command::new(&python).args(["-m", "pip", "install", "-q", requirement]),
+                &format!("pip install {requirement} (needs network access to PyPI)"),
+            );
+        }
+    });
+    let _ = std::fs::remove_dir(&lock);
+    if let Err(e) = result {
+        std::panic::resume_unwind(e);
+    }
+    assert!(
+        imports(&python),
+        "{requirement} installed but `import {import_name}` fails"
+    );
+    python
+}
