@@ -118,14 +118,7 @@ fn refuses(text: &str, element: &str, problem: &str) {
 fn bad_urdf_is_refused_with_the_element_and_the_reason() {
     let good = write(&Rig::lab());
     refuses("<robot name=\"x\"><link", "", "does not parse");
-    refuses(
-        &good.replace("<link name=\"shell\"/>", "").replace(
-            "<drillsim:shell link=\"shell\"",
-            "<drillsim:shell link=\"shell\"",
-        ),
-        "",
-        "shell",
-    );
+    refuses(&good.replace("<link name=\"shell\"/>", ""), "", "shell");
     refuses(
         &good
             .replace("<link name=\"bottom_disc\">", "<link name=\"disc\">")
