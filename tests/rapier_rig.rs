@@ -444,3 +444,42 @@ fn two_runs_give_bitwise_identical_samples() {
         assert_eq!(x.values().map(f64::to_bits), y.values().map(f64::to_bits));
     }
 }
+
+#[test]
+fn coning_does_not_twist_the_rod() {
+    // A rotating lateral force makes the rod cone (10 turns) with no torque
+    // about the axis: the true twist stays at the O(tilt^2) level. Rapier's own
+    // joint coordinates drift by 2 pi n (1 - cos tilt) per joint here; the
+    // springs are re-anchored on the true rotation every step.
+    let rig = quiet_rig();
+    let dt = 5e-4;
+    let mut sim = RigSim::new(
+        &chain_of(&rig),
+        law(&rig, 0.0, 0.0),
+        held(),
+        settings(dt, false),
+    );
+    let w = 3.0; // rad/s, below the lateral mode
+    let f = 0.3;
+    let turns = 10.0;
+    let steps = (turns * std::f64::consts::TAU / w / dt) as usize;
+    let mut worst: f64 = 0.0;
+    for k in 0..steps {
+        let t = k as f64 * dt;
+        let c = sim.rotor_centre();
+        sim.clear_rotor_loads();
+        sim.add_rotor_force(Vector::new(f * (w * t).cos(), f * (w * t).sin(), 0.0), c);
+        sim.step();
+        worst = worst.max(sim.sample().twist().abs());
+    }
+    let s = sim.sample();
+    let tilt = (s.rho / rig.rod.length * 1.5).atan();
+    let spurious = turns * std::f64::consts::TAU * (1.0 - tilt.cos());
+    eprintln!(
+        "coning: rho {:.4} m, whirl {:.2} rad, max |twist| {worst:.3e} rad (Rapier's coordinate drift would be ~{spurious:.2e} rad per joint)",
+        s.rho, s.whirl
+    );
+    assert!(s.whirl > 0.8 * turns * std::f64::consts::TAU);
+    // Without the re-anchoring this reaches 2.8e-3 rad.
+    assert!(worst < 1e-4, "{worst}");
+}
