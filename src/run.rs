@@ -8,6 +8,7 @@ use crate::rom::models::{Cartesian, Tilt5, TwoSection, TwoSectionVariant};
 use crate::rom::Lagrangian;
 use crate::scenario::{ModelKind, Scenario};
 use crate::sink::csv::CsvSink;
+use crate::sink::frames::FramesCsvSink;
 use crate::sink::summary::{Statistics, SummaryAccumulator};
 use crate::sink::write_atomic;
 use serde::Serialize;
@@ -151,7 +152,10 @@ impl Settings {
             params: sc.params,
             contact: sc.law,
             drive: format!("{:?}", sc.drive),
-            integrator: format!("{:?}", sc.integrator),
+            integrator: match &sc.rig {
+                Some(r) => format!("{:?} (rig from {})", r.settings, r.source),
+                None => format!("{:?}", sc.integrator),
+            },
             duration: sc.duration,
             sample_rate: sc.sample_rate,
             transient: sc.transient,
@@ -167,10 +171,12 @@ pub fn run_to_dir(
 ) -> std::io::Result<(RunReport, Option<Statistics>)> {
     std::fs::create_dir_all(dir)?;
     let mut csv = CsvSink::create(&dir.join("samples.csv"))?;
+    let mut frames = FramesCsvSink::new(&dir.join("frames.csv"));
     let mut acc = SummaryAccumulator::new(sc.transient);
     let report = {
         let mut tee = Tee::new();
         tee.push(&mut csv);
+        tee.push(&mut frames);
         tee.push(&mut acc);
         if let Some(e) = extra {
             tee.push(e);

@@ -261,3 +261,123 @@ fn every_shipped_scenario_runs() {
     }
     assert!(n >= 16, "{n} scenarios");
 }
+
+const RIG: &str = r#"schema = 1
+model = "rapier"
+duration = 0.2
+[rig]
+urdf = "models/lab-rig.urdf"
+[contact]
+pair = "rubber-aluminium"
+[drive]
+speed_rpm = 60.0
+"#;
+
+#[test]
+fn rig_scenario_refusals_name_the_key() {
+    refused(
+        &RIG.replace("[rig]\n", "[rig]\ntable = \"table-3.3\"\n"),
+        &["rig.table", "URDF"],
+    );
+    refused(
+        &RIG.replace("models/lab-rig.urdf", "models/nope.urdf"),
+        &["rig.urdf", "no such file"],
+    );
+    refused(
+        &format!("{RIG}[rapier]\ndt = 0.01\n"),
+        &["rapier.dt", "1e-3"],
+    );
+    refused(
+        &format!("{RIG}[rapier]\nsubsteps = 0\n"),
+        &["rapier.substeps"],
+    );
+    refused(
+        &format!("{RIG}[integrator]\nmethod = \"rk4\"\n"),
+        &["integrator", "[rapier]"],
+    );
+    refused(
+        &format!("{RIG}[initial]\ntheta = 1.0\n"),
+        &["initial.theta", "rho"],
+    );
+    refused(
+        &RIG.replace("pair = \"rubber-aluminium\"", "law = \"paper\"\nmu = 0.3"),
+        &["contact.law", "paper"],
+    );
+    refused(
+        &RIG.replace("[rig]\n", "[rig]\nm_b = -0.1\n"),
+        &["rig.m_b", "-0.1"],
+    );
+    refused(
+        &RIG.replace("[rig]\n", "[rig]\ne = 0.2\n"),
+        &["rig.e", "d/2"],
+    );
+    refused(
+        &format!("{RIG}[output]\nsample_rate = 20000.0\n"),
+        &["output.sample_rate", "dt"],
+    );
+    // A URDF the rig cannot be built from: the URDF's own error comes through.
+    let d = tmpdir("badurdf");
+    let urdf = d.join("bad.urdf");
+    let good =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("models/lab-rig.urdf"))
+            .unwrap();
+    std::fs::write(&urdf, good.replace("<link name=\"shell\"/>", "")).unwrap();
+    refused(
+        &RIG.replace("models/lab-rig.urdf", urdf.to_str().unwrap()),
+        &["rig.urdf", "bad.urdf", "shell"],
+    );
+}
+
+#[test]
+fn rig_run_writes_samples_frames_and_summary() {
+    let (d, out) = run_file("rig", RIG);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (header, rows) = read_csv(&d.join("o/samples.csv"));
+    assert_eq!(header.len(), 21);
+    assert_eq!(rows.len(), 41, "0.2 s at 200 samples/s plus t = 0");
+    let (fh, frames) = read_csv(&d.join("o/frames.csv"));
+    // t, top disc, 10 rod pieces (two halves and 8 - 1 segments... as drawn), bottom disc, imbalance.
+    assert!(
+        fh.len() > 1 + 7 * 3 && frames.len() >= 12,
+        "{} columns, {} frames",
+        fh.len(),
+        frames.len()
+    );
+    // The bottom disc hangs at the rod's length below the clamp.
+    let z = fh.iter().position(|c| c == "bottom_disc_z").unwrap();
+    let z0: f64 = frames[0][z].parse().unwrap();
+    assert!((z0 + 0.885).abs() < 1e-9, "{z0}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("o/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["model"], "rapier");
+    assert_eq!(summary["run"]["outcome"]["status"], "completed");
+}
+
+#[test]
+fn rig_penetrating_the_shell_stops_with_the_samples_kept() {
+    // A soft wall and a heavy imbalance at 300 rpm: the rotor goes through the wall.
+    let text = RIG
+        .replace("[rig]\n", "[rig]\nm_b = 0.5\nk_p = 1.0\n")
+        .replace("speed_rpm = 60.0", "speed_rpm = 300.0")
+        .replace("duration = 0.2", "duration = 5.0");
+    let (d, out) = run_file("rigdiv", &text);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("diverged at t =") && err.contains("penetration"),
+        "{err}"
+    );
+    let (header, rows) = read_csv(&d.join("o/samples.csv"));
+    assert!(!rows.is_empty() && rows.len() < 1001);
+    assert!(
+        rows.iter().all(|r| r.len() == header.len()),
+        "every row whole"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("o/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["run"]["outcome"]["status"], "diverged");
+}
