@@ -125,6 +125,7 @@ pub struct RigSim {
     alpha: Unwrap,
     whirl: Unwrap,
     drive_torque: f64,
+    gravity_datum: f64,
 }
 
 fn v3(a: [f64; 3]) -> Vector {
@@ -283,9 +284,14 @@ impl RigSim {
             alpha: Unwrap::default(),
             whirl: Unwrap::default(),
             drive_torque: 0.0,
+            gravity_datum: 0.0,
         };
         sim.set_drive_velocity(0.0);
         sim.sync();
+        // Gravity's potential is counted from the rig hanging at rest.
+        sim.gravity_datum = (0..sim.bodies.len())
+            .map(|i| -sim.chain.bodies[i].mass * sim.world.gravity.dot(sim.com(i)))
+            .sum();
         sim
     }
 
@@ -573,10 +579,11 @@ impl RigSim {
         self.rotor().velocity_at_point(self.rotor_centre())
     }
 
-    /// Mechanical energy: kinetic, gravity, springs, contact \[J\].
+    /// Mechanical energy: kinetic, gravity (from the rest configuration),
+    /// springs, contact \[J\].
     pub fn energy(&self) -> f64 {
         let g = self.world.gravity;
-        let mut e = 0.0;
+        let mut e = -self.gravity_datum;
         for (i, h) in self.bodies.iter().enumerate() {
             let rb = &self.world.bodies[*h];
             let b = &self.chain.bodies[i];
