@@ -5,6 +5,7 @@ pub mod eigen;
 pub mod params;
 pub mod rapier;
 pub mod record;
+pub mod reduce;
 pub mod rig;
 pub mod rom;
 pub mod run;

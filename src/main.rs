@@ -62,6 +62,25 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         out: Option<PathBuf>,
     },
+    /// Identify a reduced-order model of a URDF rig from static tests on the
+    /// multibody model, print its parameters beside beam theory, and write a
+    /// ROM scenario that uses them.
+    Reduce {
+        /// The rig (URDF).
+        urdf: PathBuf,
+        /// Write the ROM scenario here (atomically) [default: stdout after the table].
+        #[arg(long, value_name = "FILE")]
+        out: Option<PathBuf>,
+        /// The ROM of the scenario.
+        #[arg(long, default_value = "rom.exact3", value_parser = ["rom.exact3", "rom.liao3"])]
+        model: String,
+        /// Drive speed of the scenario [rpm].
+        #[arg(long, default_value_t = 73.8)]
+        speed_rpm: f64,
+        /// Friction pair of the scenario.
+        #[arg(long, default_value = "rubber-aluminium")]
+        pair: String,
+    },
     /// Time the engines (the same suite as `cargo bench`).
     Bench {
         /// Repetitions of each single-run benchmark.
@@ -222,6 +241,80 @@ fn main() -> ExitCode {
                 }
                 Some(path) => match drillsim::sink::write_atomic(&path, text.as_bytes()) {
                     Ok(()) => ExitCode::SUCCESS,
+                    Err(e) => {
+                        eprintln!("error: writing {}: {e}", path.display());
+                        ExitCode::from(1)
+                    }
+                },
+            }
+        }
+        Command::Reduce {
+            urdf,
+            out,
+            model,
+            speed_rpm,
+            pair,
+        } => {
+            let chain = match drillsim::rig::urdf::read(&urdf) {
+                Ok(c) => c,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return ExitCode::from(2);
+                }
+            };
+            if drillsim::contact::friction_pair(&pair).is_none() {
+                eprintln!("error: --pair {pair}: unknown friction pair (aluminium-aluminium, rubber-aluminium, rubber-rubber)");
+                return ExitCode::from(2);
+            }
+            eprintln!(
+                "identifying {} (static tests on the multibody model, a few seconds)",
+                urdf.display()
+            );
+            let id = drillsim::reduce::identify(&chain);
+            let p = &id.params;
+            println!(
+                "{:<28} {:>14} {:>14}  reference",
+                "parameter", "identified", "beam theory"
+            );
+            println!("{:<28} {:>14.5} {:>14.5}  tensioned cantilever T k / (k L - tanh k L), T = rotor weight", "K_r = K_t, gravity [N/m]", p.k_r, id.tensioned_cantilever);
+            println!(
+                "{:<28} {:>14.5} {:>14.5}  3 EI / L^3 (springs in series: {:.5})",
+                "lateral, no gravity [N/m]",
+                id.lateral_no_gravity,
+                id.cantilever,
+                id.lateral_springs
+            );
+            println!(
+                "{:<28} {:>14.5} {:>14.5}  GJ / L (springs in series: {:.5})",
+                "K_tor [N m/rad]", p.k_tor, id.torsion_beam, id.torsion_springs
+            );
+            println!("{:<28} {:>14.5}  modal: K_r / omega^2 - m_b, omega = {:.4} rad/s ({:.2} rpm); the rotor body alone: {:.5}", "m [kg]", p.m, id.lateral_frequency, id.lateral_frequency * 60.0 / std::f64::consts::TAU, id.rotor_body_mass);
+            println!("{:<28} {:>14.5}", "m_b [kg]", p.m_b);
+            println!("{:<28} {:>14.5}", "e [m]", p.e);
+            println!("{:<28} {:>14.6}", "I1 [kg m^2]", p.i1);
+            println!("{:<28} {:>14.6}", "I2 [kg m^2]", p.i2);
+            println!("{:<28} {:>14.5}", "D [m]", p.shell_diameter);
+            println!("{:<28} {:>14.5}", "d [m]", p.rotor_diameter);
+            println!("{:<28} {:>14.1}", "K_p [N/m]", p.k_p);
+            println!("{:<28} {:>14.5}", "rho0 [m]", p.rho0);
+            let text = drillsim::reduce::rom_scenario(
+                &id,
+                &urdf.display().to_string(),
+                &model,
+                speed_rpm,
+                &pair,
+            );
+            match out {
+                None => {
+                    println!();
+                    print!("{text}");
+                    ExitCode::SUCCESS
+                }
+                Some(path) => match drillsim::sink::write_atomic(&path, text.as_bytes()) {
+                    Ok(()) => {
+                        eprintln!("wrote {}", path.display());
+                        ExitCode::SUCCESS
+                    }
                     Err(e) => {
                         eprintln!("error: writing {}: {e}", path.display());
                         ExitCode::from(1)

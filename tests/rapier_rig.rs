@@ -25,7 +25,6 @@ fn held() -> Drive {
 /// settle, deflection.
 fn lateral_stiffness(rig: &Rig, gravity: bool) -> f64 {
     let mut rig = rig.clone();
-    rig.imbalance.mass = 0.0;
     rig.rod.bending_damping = 2.0;
     rig.rod.torsion_damping = 0.1;
     let settings = RapierSettings {
@@ -48,7 +47,7 @@ fn lateral_stiffness(rig: &Rig, gravity: bool) -> f64 {
 
 #[test]
 fn static_lateral_stiffness_matches_beam_theory() {
-    let rig = Rig::lab();
+    let rig = quiet_rig();
     let want = rig.lateral_stiffness();
     for n in [1usize, 2, 4, 8] {
         let mut r = rig.clone();
@@ -482,4 +481,26 @@ fn coning_does_not_twist_the_rod() {
     assert!(s.whirl > 0.8 * turns * std::f64::consts::TAU);
     // Without the re-anchoring this reaches 2.8e-3 rad.
     assert!(worst < 1e-4, "{worst}");
+}
+
+/// The convergence table of the note (slow at N = 32: `cargo test --release
+/// --test rapier_rig convergence -- --ignored --nocapture`).
+#[test]
+#[ignore]
+fn convergence_with_the_number_of_segments() {
+    let rig = quiet_rig();
+    for n in [1usize, 2, 4, 8, 16, 32] {
+        let mut r = rig.clone();
+        r.rod.segments = n;
+        let k = lateral_stiffness(&r, false);
+        let kg = lateral_stiffness(&r, true);
+        let chain = chain_of(&r);
+        eprintln!(
+            "N = {n:>2}: K = {k:.4} N/m ({:+.3} % of 3EI/L^3; discrete theory {:+.3} %), with gravity {kg:.4} N/m ({:+.3} % of the tensioned cantilever), torsion {:.5} N m/rad",
+            100.0 * (k / r.lateral_stiffness() - 1.0),
+            100.0 * (chain.lateral_stiffness() / r.lateral_stiffness() - 1.0),
+            100.0 * (kg / r.gravity_stiffened_lateral_stiffness() - 1.0),
+            chain.torsional_stiffness()
+        );
+    }
 }

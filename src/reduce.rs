@@ -1,0 +1,256 @@
+//! Identification of a reduced-order model from the multibody rig: the
+//! lumped parameters that `drillsim reduce URDF` prints and writes as a ROM
+//! scenario.
+//!
+//! Stiffnesses come from static tests on the multibody model itself (a
+//! lateral force or a torque at the rotor, the rod damped until it settles,
+//! gravity on as in the rig): K_r = K_t (the rod is round) and K_tor. Masses
+//! and inertias come from the URDF's bodies (the rotor body carries the disc
+//! and the lower half segment), D, d and K_p from the shell and the rotor.
+
+use crate::contact::{ContactLaw, FrictionLaw};
+use crate::params::RomParams;
+use crate::rapier::{RapierSettings, RigSim};
+use crate::rig::chain::{Chain, JointKind};
+use crate::rom::engine::Drive;
+use rapier3d_f64::prelude::Vector;
+use serde::Serialize;
+
+/// What the identification found, with its analytic counterparts.
+#[derive(Debug, Clone, Serialize)]
+pub struct Identified {
+    /// The lumped parameters (stiffnesses identified with gravity on, the
+    /// lateral mass from the first lateral mode).
+    pub params: RomParams,
+    /// The rotor body's mass (disc and lower half segment, without m_b) \[kg\].
+    pub rotor_body_mass: f64,
+    /// First lateral natural frequency, top held, gravity on \[rad/s\].
+    pub lateral_frequency: f64,
+    /// Lateral stiffness without gravity, identified \[N/m\].
+    pub lateral_no_gravity: f64,
+    /// Lateral stiffness of the discrete chain from its springs, no gravity \[N/m\].
+    pub lateral_springs: f64,
+    /// Torsional stiffness of the discrete chain from its springs \[N m/rad\].
+    pub torsion_springs: f64,
+    /// Beam theory: the rod's EI from its joint springs (EI = k dl) \[N m^2\].
+    pub ei: f64,
+    /// Beam theory: the rod's GJ from its joint springs \[N m^2\].
+    pub gj: f64,
+    /// The rod's length (clamp to rotor centre) \[m\].
+    pub length: f64,
+    /// Beam theory: 3 EI / L^3 \[N/m\].
+    pub cantilever: f64,
+    /// Beam theory: the cantilever tensioned by the rotor's weight \[N/m\].
+    pub tensioned_cantilever: f64,
+    /// Beam theory: GJ / L \[N m/rad\].
+    pub torsion_beam: f64,
+}
+
+fn damped(chain: &Chain) -> Chain {
+    let mut c = chain.clone();
+    for j in c.joints.iter_mut() {
+        if let JointKind::Ball { damping, .. } = &mut j.kind {
+            *damping = [2.0, 2.0, 1.0];
+        }
+    }
+    c
+}
+
+fn frictionless(chain: &Chain) -> ContactLaw {
+    ContactLaw {
+        k_p: chain.shell.stiffness,
+        c_p: 0.0,
+        friction: FrictionLaw::Switch {
+            mu_s: 0.0,
+            mu_k: 0.0,
+        },
+    }
+}
+
+/// Static lateral stiffness at the rotor's centre: a small force along x,
+/// the rod damped until it settles (20 s at dt = 1e-3) \[N/m\].
+pub fn static_lateral_stiffness(chain: &Chain, gravity: bool) -> f64 {
+    let settings = RapierSettings {
+        dt: 1e-3,
+        gravity,
+        ..RapierSettings::default()
+    };
+    let c = damped(chain);
+    let mut sim = RigSim::new(&c, frictionless(&c), Drive::constant_speed(0.0), settings);
+    // Settle first (the imbalance bends a hanging rod a little), then load.
+    for _ in 0..5000 {
+        sim.step();
+    }
+    let x0 = sim.rotor_centre();
+    let f = 0.1;
+    sim.add_rotor_force(Vector::new(f, 0.0, 0.0), x0);
+    for _ in 0..20000 {
+        sim.step();
+    }
+    f / (sim.rotor_centre().x - x0.x)
+}
+
+/// Static torsional stiffness: a torque on the rotor, settled \[N m/rad\].
+pub fn static_torsional_stiffness(chain: &Chain) -> f64 {
+    let settings = RapierSettings {
+        dt: 1e-3,
+        gravity: true,
+        ..RapierSettings::default()
+    };
+    let c = damped(chain);
+    let mut sim = RigSim::new(&c, frictionless(&c), Drive::constant_speed(0.0), settings);
+    let a0 = sim.sample().alpha;
+    let tq = 0.05;
+    sim.add_rotor_torque(Vector::new(0.0, 0.0, tq));
+    for _ in 0..3000 {
+        sim.step();
+    }
+    tq / (sim.sample().alpha - a0)
+}
+
+/// First lateral natural frequency with the top disc held, gravity on: a
+/// free swing of the undamped rig from a 5 mm deflection, its period from
+/// the zero crossings over about three periods \[rad/s\].
+pub fn lateral_frequency(chain: &Chain) -> f64 {
+    let dt = 2e-4;
+    let settings = RapierSettings {
+        dt,
+        gravity: true,
+        ..RapierSettings::default()
+    };
+    let mut sim = RigSim::new(
+        chain,
+        frictionless(chain),
+        Drive::constant_speed(0.0),
+        settings,
+    );
+    // Settle the static sag of the imbalance first (damped copy), then swing.
+    let x_rest = {
+        let c = damped(chain);
+        let mut s = RigSim::new(
+            &c,
+            frictionless(&c),
+            Drive::constant_speed(0.0),
+            RapierSettings {
+                dt: 1e-3,
+                ..settings
+            },
+        );
+        for _ in 0..5000 {
+            s.step();
+        }
+        s.rotor_centre().x
+    };
+    sim.displace_rotor(x_rest + 0.005, 0.0);
+    let mut crossings = Vec::new();
+    let mut last = sim.rotor_centre().x - x_rest;
+    for _ in 0..((3.5 / dt) as usize) {
+        sim.step();
+        let x = sim.rotor_centre().x - x_rest;
+        if last < 0.0 && x >= 0.0 {
+            crossings.push(sim.t - dt * x / (x - last));
+        }
+        last = x;
+    }
+    if crossings.len() < 2 {
+        return f64::NAN;
+    }
+    let period = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+    std::f64::consts::TAU / period
+}
+
+/// Identifies the ROM parameters of a chain.
+///
+/// The ROM has one lateral mode, so its lateral mass is the rig's modal
+/// mass `K_r / omega^2` (the rotor body plus the share of the rod and the
+/// disc's tilt inertia that move with the mode), less the unbalanced mass;
+/// the rotor body's own mass is kept in [`Identified::rotor_body_mass`].
+pub fn identify(chain: &Chain) -> Identified {
+    let mut params = chain.rom_params();
+    let rotor_body_mass = params.m;
+    let k = static_lateral_stiffness(chain, true);
+    params.k_r = k;
+    params.k_t = k;
+    params.k_tor = static_torsional_stiffness(chain);
+    let omega = lateral_frequency(chain);
+    if omega.is_finite() {
+        params.m = k / (omega * omega) - params.m_b;
+    }
+    // The continuous rod the springs stand for: joints dl apart, k = EI/dl.
+    let arms = chain.joint_arms();
+    let length = arms
+        .first()
+        .map(|a| a + 0.5 * (arms[0] - arms.get(1).copied().unwrap_or(0.0)).abs())
+        .unwrap_or(0.0);
+    let n = arms.len().max(1) as f64;
+    let dl = length / n;
+    let (kb, kt) = chain
+        .joints
+        .iter()
+        .find_map(|j| match j.kind {
+            JointKind::Ball { stiffness, .. } => Some((stiffness[0], stiffness[2])),
+            _ => None,
+        })
+        .unwrap_or((0.0, 0.0));
+    let (ei, gj) = (kb * dl, kt * dl);
+    let t = chain.bodies[chain.rotor.body].mass * crate::rig::GRAVITY;
+    let kk = (t / ei).sqrt();
+    Identified {
+        params,
+        rotor_body_mass,
+        lateral_frequency: omega,
+        lateral_no_gravity: static_lateral_stiffness(chain, false),
+        lateral_springs: chain.lateral_stiffness(),
+        torsion_springs: chain.torsional_stiffness(),
+        ei,
+        gj,
+        length,
+        cantilever: 3.0 * ei / length.powi(3),
+        tensioned_cantilever: t * kk / (kk * length - (kk * length).tanh()),
+        torsion_beam: gj / length,
+    }
+}
+
+/// A ROM scenario (TOML) that uses identified parameters: `model` at
+/// `speed_rpm` with the friction `pair`, 60 s.
+pub fn rom_scenario(
+    id: &Identified,
+    source: &str,
+    model: &str,
+    speed_rpm: f64,
+    pair: &str,
+) -> String {
+    let p = &id.params;
+    format!(
+        "# A reduced-order model of the rig in {source}, identified by `drillsim reduce`:\n\
+         # stiffnesses from static tests on the multibody model (gravity on), the lateral\n\
+         # mass from its first lateral mode, inertias from its bodies, D, d and K_p from\n\
+         # its shell.\n\
+         # What to look for: compare with the rig's run of the same drive and friction.\n\
+         schema = 1\n\
+         name = \"reduced\"\n\
+         model = \"{model}\"\n\
+         duration = 60.0\n\n\
+         [rig]\n\
+         m = {m}\nm_b = {m_b}\ne = {e}\ni1 = {i1}\ni2 = {i2}\ni3 = {i3}\n\
+         k_r = {k_r}\nk_t = {k_t}\nk_tor = {k_tor}\nk_p = {k_p}\n\
+         shell_diameter = {sd}\nrotor_diameter = {rd}\nrho0 = {rho0}\n\n\
+         [contact]\nlaw = \"switch\"\npair = \"{pair}\"\n\n\
+         [drive]\nspeed_rpm = {speed_rpm}\n\n\
+         [initial]\nrho = {rho_init}\n",
+        m = p.m,
+        m_b = p.m_b,
+        e = p.e,
+        i1 = p.i1,
+        i2 = p.i2,
+        i3 = p.i3,
+        k_r = p.k_r,
+        k_t = p.k_t,
+        k_tor = p.k_tor,
+        k_p = p.k_p,
+        sd = p.shell_diameter,
+        rd = p.rotor_diameter,
+        rho0 = p.rho0,
+        rho_init = p.rho0.max(1e-4),
+    )
+}
