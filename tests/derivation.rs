@@ -77,7 +77,30 @@ fn closed_forms_match_automatic_differentiation() {
             let auto = ad::equations_of_motion(&m, &q, &v);
             let sf = auto.force.iter().fold(1e-3, |a: f64, x| a.max(x.abs()));
             close(&fast, &auto, p.i1 + p.m, sf);
+            geometry_close(
+                &m.contact_geometry(&q, &v),
+                &ad::contact_geometry(&m, &q, &v),
+            );
         }
+    }
+}
+
+/// Closed-form contact geometry against the automatic derivation, relative to
+/// the size of each quantity.
+fn geometry_close(a: &drillsim::rom::ContactGeometry<4>, b: &drillsim::rom::ContactGeometry<4>) {
+    let near = |x: f64, y: f64, what: &str| {
+        assert!(
+            (x - y).abs() <= 1e-12 * (1.0 + y.abs()),
+            "{what}: closed form {x} vs automatic {y}"
+        );
+    };
+    near(a.rho, b.rho, "rho");
+    near(a.rho_dot, b.rho_dot, "rho_dot");
+    near(a.slip, b.slip, "slip");
+    near(a.slip_bias, b.slip_bias, "slip_bias");
+    for i in 0..4 {
+        near(a.grad_rho[i], b.grad_rho[i], "grad_rho");
+        near(a.slip_jacobian[i], b.slip_jacobian[i], "slip_jacobian");
     }
 }
 

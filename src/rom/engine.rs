@@ -12,7 +12,7 @@
 //! `differential-equations` crate, the fixed-step one its classic RK4 (both
 //! with dense output), driven through a [`Solout`] that streams samples.
 
-use super::dense::{dot, Lu};
+use super::dense::{dot, Cholesky};
 use super::{ContactGeometry, Kinematics, Lagrangian};
 use crate::contact::{ContactLaw, ContactState, FrictionLaw};
 use crate::record::{Outcome, Sample, Sink};
@@ -249,17 +249,28 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
         self.paper_sign * printed
     }
 
-    /// Under a speed drive, replaces the stator row of the mass matrix by
-    /// `theta'' = a(t)` and takes the stator out of the friction's Jacobian.
+    /// Under a speed drive, replaces the stator row and column of the mass matrix
+    /// by those of the identity, so that the system says `theta'' = a(t)` and stays
+    /// symmetric positive definite (the column's terms `M_is a(t)` move to the
+    /// right-hand side `b`), and takes the stator out of the friction's Jacobian.
     fn constrain_stator(
         &self,
         t: f64,
         mut mass: [[f64; N]; N],
         mut jac: [f64; N],
+        b: &mut [f64; N],
     ) -> ([[f64; N]; N], [f64; N]) {
         if self.drive.speed(t).is_some() {
             let si = self.model.stator_index();
+            let acc = self.drive.acceleration(t);
+            for (i, (row, bi)) in mass.iter_mut().zip(b.iter_mut()).enumerate() {
+                if i != si {
+                    *bi -= row[si] * acc;
+                    row[si] = 0.0;
+                }
+            }
             mass[si] = core::array::from_fn(|j| if j == si { 1.0 } else { 0.0 });
+            b[si] = acc;
             jac[si] = 0.0;
         }
         (mass, jac)
@@ -281,17 +292,13 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
         }
         let ti = self.model.torque_index();
         let si = self.model.stator_index();
-        let prescribed = self.drive.speed(t).is_some();
         if let Drive::Torque(tau) = self.drive {
             force[ti] += tau;
         }
-        // The linear system, with the stator row replaced by theta'' = a(t) under a speed drive.
-        let (a, jac) = self.constrain_stator(t, eom.mass, g.slip_jacobian);
+        // The linear system, with theta'' = a(t) under a speed drive.
         let mut b = force;
-        if prescribed {
-            b[si] = self.drive.acceleration(t);
-        }
-        let lu = Lu::new(a);
+        let (a, jac) = self.constrain_stator(t, eom.mass, g.slip_jacobian, &mut b);
+        let lu = Cholesky::new(&a);
         let with_friction =
             |f_t: f64| -> [f64; N] { lu.solve(&core::array::from_fn(|i| b[i] + jac[i] * f_t)) };
         let (f_t, state, qdd) = match mode {
@@ -438,8 +445,9 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
     fn project_on_stick(&self, t: f64, y: &Phase<N>) -> Phase<N> {
         let eom = self.model.equations_of_motion(&y.q, &y.v);
         let g = self.model.contact_geometry(&y.q, &y.v);
-        let (a, jac) = self.constrain_stator(t, eom.mass, g.slip_jacobian);
-        let x = Lu::new(a).solve(&jac);
+        let mut unused = [0.0; N];
+        let (a, jac) = self.constrain_stator(t, eom.mass, g.slip_jacobian, &mut unused);
+        let x = Cholesky::new(&a).solve(&jac);
         let denom = dot(&g.slip_jacobian, &x);
         if !denom.is_finite() || denom.abs() < f64::MIN_POSITIVE {
             return *y;

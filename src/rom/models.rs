@@ -431,4 +431,26 @@ impl Lagrangian<4> for Cartesian {
         ];
         Eom { mass, force }
     }
+
+    /// Closed form (checked against the automatic derivation in `tests/derivation.rs`):
+    /// with `rho = |r|` and the tangential velocity `w = (x y' - y x') / rho`,
+    /// `V_rel = w + R alpha'`, its Jacobian `(-y/rho, x/rho, 0, R)` and
+    /// `(d/dt Jacobian) q' = -rho' w / rho`.
+    fn contact_geometry(&self, q: &[f64; 4], v: &[f64; 4]) -> ContactGeometry<4> {
+        let [x, y, _, _] = *q;
+        let [x_d, y_d, _, alpha_d] = *v;
+        let rho = (x * x + y * y).sqrt();
+        let (ux, uy) = (x / rho, y / rho);
+        let rho_dot = ux * x_d + uy * y_d;
+        let w = ux * y_d - uy * x_d;
+        let r = self.p.rotor_radius();
+        ContactGeometry {
+            rho,
+            rho_dot,
+            grad_rho: [ux, uy, 0.0, 0.0],
+            slip: w + r * alpha_d,
+            slip_jacobian: [-uy, ux, 0.0, r],
+            slip_bias: -rho_dot * w / rho,
+        }
+    }
 }
