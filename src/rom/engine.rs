@@ -8,11 +8,13 @@
 //! output (Illinois root finding), and the integration restarts at the event:
 //! contact onset (`rho = delta`), separation (`F_n = 0`), slip reversal
 //! (`V_rel = 0`), stick break-away (`|F_stick| = mu_s F_n`) and the end of a
-//! speed ramp. The adaptive method is Dormand-Prince 8(5) of the
-//! `differential-equations` crate, the fixed-step one its classic RK4 (both
-//! with dense output), driven through a [`Solout`] that streams samples.
+//! speed ramp. The adaptive method is Dormand-Prince 8(5) ([`super::dop853`]:
+//! the `differential-equations` crate's DOP853 with the dense output computed
+//! only for the steps that need it), the fixed-step one the crate's classic
+//! RK4, both driven through a [`Solout`] that streams samples.
 
 use super::dense::{dot, Cholesky};
+use super::dop853::{Dop853, StepError};
 use super::{ContactGeometry, Kinematics, Lagrangian};
 use crate::contact::{ContactLaw, ContactState, FrictionLaw};
 use crate::record::{Outcome, Sample, Sink};
@@ -387,19 +389,34 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
     }
 
     /// Guard functions of a mode: the mode is valid while each is positive.
-    fn guards(&self, t: f64, y: &Phase<N>, mode: Mode) -> Guards {
+    /// `known` is the evaluation at `(t, y)` in `mode` if the caller has it.
+    /// Returns the guards and whether the vector field had to be evaluated.
+    fn guards(
+        &self,
+        t: f64,
+        y: &Phase<N>,
+        mode: Mode,
+        known: Option<Evaluation<N>>,
+    ) -> (Guards, bool) {
         let mut gs = Guards::default();
+        let mut evaluated = false;
+        let mut eval = || {
+            known.unwrap_or_else(|| {
+                evaluated = true;
+                self.evaluate(t, y, mode)
+            })
+        };
         match mode {
             Mode::Free => gs.push(GuardKind::Onset, self.clearance - self.model.rho(&y.q)),
             Mode::PerEvaluation => {}
-            Mode::Contact => gs.push(GuardKind::Separation, self.evaluate(t, y, mode).f_n),
+            Mode::Contact => gs.push(GuardKind::Separation, eval().f_n),
             Mode::Slip(s) => {
-                let e = self.evaluate(t, y, mode);
+                let e = eval();
                 gs.push(GuardKind::Separation, e.f_n);
                 gs.push(GuardKind::SlipReversal, s * e.geometry.slip);
             }
             Mode::Stick => {
-                let e = self.evaluate(t, y, mode);
+                let e = eval();
                 gs.push(GuardKind::Separation, e.f_n);
                 gs.push(GuardKind::BreakAway, self.law.stick_margin(e.f_t, e.f_n));
             }
@@ -407,7 +424,7 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
         if let Some(te) = self.drive.ramp_end() {
             gs.push(GuardKind::RampEnd, te - t);
         }
-        gs
+        (gs, evaluated)
     }
 
     /// The mode after a guard of `mode` reached zero at state `y`, and the state
@@ -576,17 +593,24 @@ pub struct Schedule {
     pub sample_rate: f64,
 }
 
-/// Counts evaluations through the ODE wrapper.
+/// The last evaluation of the vector field: time, state, mode and result.
+type LastEvaluation<const N: usize> = Cell<Option<(f64, Phase<N>, Mode, Evaluation<N>)>>;
+
+/// Counts evaluations through the ODE wrapper and keeps the last one, so
+/// that the guards at the end of a step reuse the integrator's evaluation there.
 struct Field<'a, L, const N: usize> {
     sys: &'a RomSystem<L, N>,
     mode: &'a Cell<Mode>,
     evals: &'a Cell<u64>,
+    last: &'a LastEvaluation<N>,
 }
 
 impl<L: Lagrangian<N>, const N: usize> ODE<f64, Phase<N>> for Field<'_, L, N> {
     fn diff(&self, t: f64, y: &Phase<N>, dydt: &mut Phase<N>) {
         self.evals.set(self.evals.get() + 1);
-        let e = self.sys.evaluate(t, y, self.mode.get());
+        let mode = self.mode.get();
+        let e = self.sys.evaluate(t, y, mode);
+        self.last.set(Some((t, *y, mode, e)));
         dydt.q = y.v;
         dydt.v = e.qdd;
     }
@@ -596,6 +620,7 @@ struct Output<'a, L, const N: usize> {
     sys: &'a RomSystem<L, N>,
     mode: &'a Cell<Mode>,
     evals: &'a Cell<u64>,
+    last: &'a LastEvaluation<N>,
     sink: &'a mut dyn Sink,
     schedule: Schedule,
     locate: bool,
@@ -647,9 +672,22 @@ impl<L: Lagrangian<N>, const N: usize> Output<'_, L, N> {
         }
     }
 
+    /// Guards at `(t, y)` in the current mode, reusing the last evaluation if it was there.
+    fn guards_at(&mut self, t: f64, y: &Phase<N>) -> Guards {
+        let mode = self.mode.get();
+        let known = match self.last.get() {
+            Some((tl, yl, ml, e)) if tl == t && yl == *y && ml == mode => Some(e),
+            _ => None,
+        };
+        let (gs, evaluated) = self.sys.guards(t, y, mode, known);
+        if evaluated {
+            self.evals.set(self.evals.get() + 1);
+        }
+        gs
+    }
+
     fn reset_guards(&mut self, t: f64, y: &Phase<N>) {
-        self.guards = self.sys.guards(t, y, self.mode.get());
-        self.evals.set(self.evals.get() + 1);
+        self.guards = self.guards_at(t, y);
         for i in 0..self.guards.n {
             self.armed[i] = self.guards.value[i] > 0.0;
         }
@@ -678,8 +716,11 @@ impl<L: Lagrangian<N>, const N: usize> Output<'_, L, N> {
             let Ok(ym) = interp.interpolate(tm) else {
                 break;
             };
-            let gm = self.sys.guards(tm, &ym, mode).value[i];
-            self.evals.set(self.evals.get() + 1);
+            let (gs, evaluated) = self.sys.guards(tm, &ym, mode, None);
+            let gm = gs.value[i];
+            if evaluated {
+                self.evals.set(self.evals.get() + 1);
+            }
             if gm > 0.0 {
                 ta = tm;
                 ga = gm;
@@ -736,8 +777,7 @@ impl<L: Lagrangian<N>, const N: usize> Solout<f64, Phase<N>> for Output<'_, L, N
         }
         // Guards at the end of the step.
         let mode = self.mode.get();
-        let new = self.sys.guards(t_curr, y_curr, mode);
-        self.evals.set(self.evals.get() + 1);
+        let new = self.guards_at(t_curr, y_curr);
         let mut event: Option<(f64, usize)> = None;
         for i in 0..new.n {
             if self.armed[i] && new.value[i] <= 0.0 {
@@ -816,16 +856,19 @@ pub fn simulate<L: Lagrangian<N>, const N: usize>(
     let locate = integrator.locate_events;
     let mode = Cell::new(sys.initial_mode(0.0, &y0, locate));
     let evals = Cell::new(0u64);
+    let last = Cell::new(None);
     let last_sample = (schedule.duration * schedule.sample_rate + 1e-9).floor() as u64;
     let field = Field {
         sys,
         mode: &mode,
         evals: &evals,
+        last: &last,
     };
     let mut out = Output {
         sys,
         mode: &mode,
         evals: &evals,
+        last: &last,
         sink,
         schedule,
         locate,
@@ -847,15 +890,13 @@ pub fn simulate<L: Lagrangian<N>, const N: usize>(
             atol,
             max_step,
         } => {
-            let mut m = ExplicitRungeKutta::dop853()
-                .rtol(rtol)
-                .atol(atol)
-                .h0(RESTART_STEP)
-                .max_steps(usize::MAX);
-            if max_step > 0.0 {
-                m = m.h_max(max_step);
-            }
-            run_method(&mut m, &field, schedule.duration, &y0, &mut out)
+            let h_max = if max_step > 0.0 {
+                max_step
+            } else {
+                f64::INFINITY
+            };
+            let mut m = Dop853::new(&field, rtol, atol, h_max);
+            run_dop853(&mut m, schedule.duration, &y0, &mut out)
         }
         Method::Rk4 { dt } => {
             let mut m = ExplicitRungeKutta::rk4(dt).max_steps(usize::MAX);
@@ -903,5 +944,53 @@ where
     match solve_ode(method, field, 0.0, duration, y0, out) {
         Ok(_) => Ok(()),
         Err(e) => Err(format!("integrator failure: {e:?}")),
+    }
+}
+
+/// The loop of `differential-equations`' `solve_ode` around our DOP853.
+fn run_dop853<L: Lagrangian<N>, const N: usize>(
+    m: &mut Dop853<'_, Field<'_, L, N>, N>,
+    tf: f64,
+    y0: &Phase<N>,
+    out: &mut Output<'_, L, N>,
+) -> Result<(), String> {
+    let mut solution = Solution::new();
+    let tiny = 10.0 * f64::EPSILON;
+    m.restart(0.0, y0, RESTART_STEP);
+    let y = *m.y();
+    match out.solout(0.0, 0.0, &y, &y, m, &mut solution) {
+        ControlFlag::Continue => {}
+        ControlFlag::ModifyState(tm, ym) => m.restart(tm, &ym, RESTART_STEP),
+        ControlFlag::Terminate => return Ok(()),
+    }
+    loop {
+        if m.t() + m.h() - tf > 0.0 {
+            let h = tf - m.t();
+            if h.abs() < tiny {
+                return Ok(());
+            }
+            m.set_h(h);
+        }
+        match m.step() {
+            Ok(true) => {}
+            Ok(false) => continue,
+            Err(StepError::StepSize(t)) => {
+                return Err(format!(
+                    "integrator failure: step size too small at t = {t}"
+                ))
+            }
+            Err(StepError::Stiffness(t)) => {
+                return Err(format!("integrator failure: stiffness detected at t = {t}"))
+            }
+        }
+        let (t, tp, y, yp) = (m.t(), m.t_prev(), *m.y(), *m.y_prev());
+        match out.solout(t, tp, &y, &yp, m, &mut solution) {
+            ControlFlag::Continue => {}
+            ControlFlag::ModifyState(tm, ym) => m.restart(tm, &ym, RESTART_STEP),
+            ControlFlag::Terminate => return Ok(()),
+        }
+        if (tf - m.t()).abs() <= tiny {
+            return Ok(());
+        }
     }
 }

@@ -20,6 +20,7 @@
 
 pub mod ad;
 pub mod dense;
+pub mod dop853;
 pub mod engine;
 pub mod models;
 
