@@ -11,7 +11,10 @@
 //!   not for every step (they are 3 of the 15 evaluations of a step);
 //! * the caller chooses the first step after a restart (see [`Dop853::restart`]).
 //!
-//! Interpolation evaluates the polynomial as the crate does.
+//! Interpolation uses Hairer's `CONTD8` polynomial. (The crate's evaluation
+//! swaps `s` and `1 - s` in the higher-order part of the polynomial: in the
+//! unit test below its dense output is off by 5e-7 where Hairer's is within
+//! 1e-8, so events and samples were located on a less accurate interpolant.)
 
 // Stage loops index the tableau and the stages by the same numbers, as in the papers.
 #![allow(clippy::needless_range_loop)]
@@ -548,26 +551,14 @@ impl<F: ODE<f64, Phase<N>>, const N: usize> Interpolation<f64, Phase<N>> for Dop
         let s = (t - self.t_prev) / self.h_prev;
         let s1 = 1.0 - s;
         let c = &self.cont;
-        Ok(crate_poly(c, s, s1))
+        Ok(hairer_poly(c, s, s1))
     }
 }
 
-/// The `differential-equations` crate's evaluation of the polynomial (s and 1 - s
-/// swapped in the higher-order part with respect to Hairer's `CONTD8`).
-fn crate_poly<const N: usize>(c: &[Phase<N>; 8], s: f64, s1: f64) -> Phase<N> {
+/// Hairer's `CONTD8`: `c0 + s (c1 + s1 (c2 + s (c3 + s1 (c4 + s (c5 + s1 (c6 + s c7))))))`.
+fn hairer_poly<const N: usize>(c: &[Phase<N>; 8], s: f64, s1: f64) -> Phase<N> {
     let mut acc = c[7];
-    for i in (1..7).rev() {
-        let f = if i >= 4 {
-            if (7 - i) % 2 == 1 {
-                s1
-            } else {
-                s
-            }
-        } else if i % 2 == 1 {
-            s1
-        } else {
-            s
-        };
+    for (i, f) in [(6, s), (5, s1), (4, s), (3, s1), (2, s), (1, s1)] {
         scale(&mut acc, f);
         axpy(&mut acc, 1.0, &c[i]);
     }
@@ -611,7 +602,7 @@ mod tests {
             }
         }
         assert!(worst_step < 1e-8, "step error {worst_step}");
-        assert!(worst_dense < 1e-6, "dense output error {worst_dense}");
+        assert!(worst_dense < 1e-8, "dense output error {worst_dense}");
         assert!(m.interpolate(m.t() + 1.0).is_err());
     }
 }
