@@ -9,7 +9,8 @@
 //! * the three extra stages of the dense output are computed only for steps
 //!   that are interpolated (a sample or a guard crossing inside the step),
 //!   not for every step (they are 3 of the 15 evaluations of a step);
-//! * the caller chooses the first step after a restart (see [`Dop853::restart`]).
+//! * the caller chooses the first step after a restart (see [`Dop853::restart`]);
+//! * the stage sums skip the zero coefficients of the tableau.
 //!
 //! Interpolation uses Hairer's `CONTD8` polynomial. (The crate's evaluation
 //! swaps `s` and `1 - s` in the higher-order part of the polynomial: in the
@@ -396,19 +397,23 @@ impl<'a, F: ODE<f64, Phase<N>>, const N: usize> Dop853<'a, F, N> {
         self.steps += 1;
         let h = self.h;
         let tab = &self.tab;
-        let mut k = self.k;
+        let k = &mut self.k;
         k[0] = self.f;
         let mut y_stage = self.y;
         for i in 1..12 {
             y_stage = self.y;
             for j in 0..i {
-                axpy(&mut y_stage, tab.a[i][j] * h, &k[j]);
+                if tab.a[i][j] != 0.0 {
+                    axpy(&mut y_stage, tab.a[i][j] * h, &k[j]);
+                }
             }
             self.ode.diff(self.t + tab.c[i] * h, &y_stage, &mut k[i]);
         }
         let mut yseg = zeros();
         for i in 0..12 {
-            axpy(&mut yseg, tab.b[i], &k[i]);
+            if tab.b[i] != 0.0 {
+                axpy(&mut yseg, tab.b[i], &k[i]);
+            }
         }
         let mut y_new = self.y;
         axpy(&mut y_new, h, &yseg);
@@ -416,11 +421,15 @@ impl<'a, F: ODE<f64, Phase<N>>, const N: usize> Dop853<'a, F, N> {
         // Error estimate (Hairer's: 8th-order against 5th and 3rd).
         let mut e5 = zeros();
         for j in 0..12 {
-            axpy(&mut e5, tab.er[j], &k[j]);
+            if tab.er[j] != 0.0 {
+                axpy(&mut e5, tab.er[j], &k[j]);
+            }
         }
         let mut e3 = yseg;
         for j in 0..12 {
-            axpy(&mut e3, -tab.bh[j], &k[j]);
+            if tab.bh[j] != 0.0 {
+                axpy(&mut e3, -tab.bh[j], &k[j]);
+            }
         }
         let (mut err5, mut err3) = (0.0, 0.0);
         let mut weigh = |y0: f64, y1: f64, a: f64, b: f64| {
@@ -466,7 +475,6 @@ impl<'a, F: ODE<f64, Phase<N>>, const N: usize> Dop853<'a, F, N> {
                 }
             }
             k[12] = f_new;
-            self.k = k;
             self.dense_ready = false;
             self.t_prev = self.t;
             self.y_prev = self.y;
@@ -493,7 +501,9 @@ impl<'a, F: ODE<f64, Phase<N>>, const N: usize> Dop853<'a, F, N> {
         for i in 13..16 {
             let mut y_stage = y0;
             for j in 0..i {
-                axpy(&mut y_stage, tab.a[i][j] * h, &self.k[j]);
+                if tab.a[i][j] != 0.0 {
+                    axpy(&mut y_stage, tab.a[i][j] * h, &self.k[j]);
+                }
             }
             let mut ki = zeros();
             self.ode.diff(self.t_prev + tab.c[i] * h, &y_stage, &mut ki);
@@ -514,7 +524,9 @@ impl<'a, F: ODE<f64, Phase<N>>, const N: usize> Dop853<'a, F, N> {
         for i in 4..8 {
             let mut ci = zeros();
             for j in 0..16 {
-                axpy(&mut ci, tab.bi7[i][j], &self.k[j]);
+                if tab.bi7[i][j] != 0.0 {
+                    axpy(&mut ci, tab.bi7[i][j], &self.k[j]);
+                }
             }
             scale(&mut ci, h);
             self.cont[i] = ci;

@@ -389,21 +389,21 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
     }
 
     /// Guard functions of a mode: the mode is valid while each is positive.
-    /// `known` is the evaluation at `(t, y)` in `mode` if the caller has it.
+    /// `known` is what the evaluation at `(t, y)` in `mode` gave, if the caller has it.
     /// Returns the guards and whether the vector field had to be evaluated.
     fn guards(
         &self,
         t: f64,
         y: &Phase<N>,
         mode: Mode,
-        known: Option<Evaluation<N>>,
+        known: Option<GuardInputs>,
     ) -> (Guards, bool) {
         let mut gs = Guards::default();
         let mut evaluated = false;
         let mut eval = || {
             known.unwrap_or_else(|| {
                 evaluated = true;
-                self.evaluate(t, y, mode)
+                GuardInputs::of(&self.evaluate(t, y, mode))
             })
         };
         match mode {
@@ -413,7 +413,7 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
             Mode::Slip(s) => {
                 let e = eval();
                 gs.push(GuardKind::Separation, e.f_n);
-                gs.push(GuardKind::SlipReversal, s * e.geometry.slip);
+                gs.push(GuardKind::SlipReversal, s * e.slip);
             }
             Mode::Stick => {
                 let e = eval();
@@ -593,8 +593,26 @@ pub struct Schedule {
     pub sample_rate: f64,
 }
 
-/// The last evaluation of the vector field: time, state, mode and result.
-type LastEvaluation<const N: usize> = Cell<Option<(f64, Phase<N>, Mode, Evaluation<N>)>>;
+/// What the guards need from an evaluation.
+#[derive(Debug, Clone, Copy)]
+struct GuardInputs {
+    f_n: f64,
+    f_t: f64,
+    slip: f64,
+}
+
+impl GuardInputs {
+    fn of<const N: usize>(e: &Evaluation<N>) -> Self {
+        GuardInputs {
+            f_n: e.f_n,
+            f_t: e.f_t,
+            slip: e.geometry.slip,
+        }
+    }
+}
+
+/// The last evaluation of the vector field: time, state, mode and what the guards need.
+type LastEvaluation<const N: usize> = Cell<Option<(f64, Phase<N>, Mode, GuardInputs)>>;
 
 /// Counts evaluations through the ODE wrapper and keeps the last one, so
 /// that the guards at the end of a step reuse the integrator's evaluation there.
@@ -610,7 +628,7 @@ impl<L: Lagrangian<N>, const N: usize> ODE<f64, Phase<N>> for Field<'_, L, N> {
         self.evals.set(self.evals.get() + 1);
         let mode = self.mode.get();
         let e = self.sys.evaluate(t, y, mode);
-        self.last.set(Some((t, *y, mode, e)));
+        self.last.set(Some((t, *y, mode, GuardInputs::of(&e))));
         dydt.q = y.v;
         dydt.v = e.qdd;
     }
