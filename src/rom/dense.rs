@@ -101,10 +101,9 @@ impl<const N: usize> Cholesky<N> {
             for x in &l[j][..j] {
                 d -= x * x;
             }
-            if !(d > 0.0 && d.is_finite()) {
-                ok = false;
-                break;
-            }
+            // No early exit, so that the loops unroll; a failed pivot poisons
+            // the factor with NaN and `ok` records it.
+            ok &= d > 0.0 && d.is_finite();
             let ljj = d.sqrt();
             l[j][j] = ljj;
             let inv = 1.0 / ljj;
