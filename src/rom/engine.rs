@@ -279,6 +279,7 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
     }
 
     /// Evaluates the vector field in a mode.
+    #[inline(always)]
     pub fn evaluate(&self, t: f64, y: &Phase<N>, mode: Mode) -> Evaluation<N> {
         let eom = self.model.equations_of_motion(&y.q, &y.v);
         let g = self.model.contact_geometry(&y.q, &y.v);
