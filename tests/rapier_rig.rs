@@ -36,13 +36,21 @@ fn lateral_stiffness(rig: &Rig, gravity: bool) -> f64 {
     let f = 0.1;
     let c0 = sim.rotor_centre();
     let p = c0;
-    sim.rotor_mut()
-        .add_force_at_point(Vector::new(f, 0.0, 0.0), p, true);
-    for _ in 0..20000 {
-        sim.step();
+    sim.add_rotor_force(Vector::new(f, 0.0, 0.0), p);
+    // Settle: until the stiffness changes by less than 1e-5 over 5 s (long
+    // rods ring longer; N = 32 needs about 70 s).
+    let mut last = f64::INFINITY;
+    for _ in 0..40 {
+        for _ in 0..5000 {
+            sim.step();
+        }
+        let k = f / (sim.rotor_centre().x - c0.x);
+        if (k / last - 1.0).abs() < 1e-5 {
+            return k;
+        }
+        last = k;
     }
-    let c = sim.rotor_centre();
-    f / (c.x - c0.x)
+    last
 }
 
 #[test]
