@@ -718,14 +718,6 @@ impl<L: Lagrangian<N>, const N: usize> Solout<f64, Phase<N>> for Output<'_, L, N
             self.failure = Some("the state became non-finite".into());
             return ControlFlag::Terminate;
         }
-        let pen = self.sys.model.rho(&y_curr.q) - self.sys.clearance;
-        if pen > self.sys.clearance {
-            self.failure = Some(format!(
-                "runaway: the rotor penetrates the shell by {:.4e} m, more than the clearance {:.4e} m",
-                pen, self.sys.clearance
-            ));
-            return ControlFlag::Terminate;
-        }
         // Guards at the end of the step.
         let mode = self.mode.get();
         let new = self.sys.guards(t_curr, y_curr, mode);
@@ -750,6 +742,19 @@ impl<L: Lagrangian<N>, const N: usize> Solout<f64, Phase<N>> for Output<'_, L, N
         }
         match event {
             None => {
+                // The runaway check applies to a state the run keeps: a free
+                // step that ends deep in the shell has crossed the contact
+                // guard and is cut back to the contact onset (the event below),
+                // so checking before event location flagged free flight
+                // through the shell as a runaway.
+                let pen = self.sys.model.rho(&y_curr.q) - self.sys.clearance;
+                if pen > self.sys.clearance {
+                    self.failure = Some(format!(
+                        "runaway: the rotor penetrates the shell by {:.4e} m, more than the clearance {:.4e} m",
+                        pen, self.sys.clearance
+                    ));
+                    return ControlFlag::Terminate;
+                }
                 self.emit_until(t_curr, y_curr, interp);
                 for i in 0..new.n {
                     self.armed[i] |= new.value[i] > 0.0;
