@@ -1,10 +1,13 @@
 //! drillsim: drill-string dynamics.
+pub mod analysis;
 pub mod bench;
 pub mod contact;
 pub mod eigen;
 pub mod params;
+pub mod plot;
 pub mod record;
 pub mod rom;
 pub mod run;
 pub mod scenario;
 pub mod sink;
+pub mod sweep;

@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand};
 use drillsim::record::Outcome;
 use drillsim::scenario::{self, Scenario};
+use drillsim::sweep::{grid::Shard, SweepError};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -32,6 +33,42 @@ enum Command {
         /// Print the summary as JSON instead of a table.
         #[arg(long)]
         json: bool,
+        /// Also draw orbit.png, rho.png, phase-portrait.png and spectra.png.
+        #[arg(long)]
+        plots: bool,
+    },
+    /// Run the grid of a scenario's [sweep] table: runs.csv, poincare.csv,
+    /// sweep.json and the figures in the output folder.
+    ///
+    /// Resumable: run the same command again after an interruption and the
+    /// points already done are kept. Exit code 0: the sweep ran (failed or
+    /// diverged points are recorded in runs.csv and counted); 1: I/O error or a
+    /// folder of another sweep; 2: the scenario or its grid was refused.
+    Sweep {
+        /// Scenario file (TOML) with a [sweep] table.
+        scenario: PathBuf,
+        /// Output folder [default: out/<scenario name>].
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Worker threads [default: one per core].
+        #[arg(long, value_name = "N", default_value_t = 0)]
+        threads: usize,
+        /// Run only slice I of N of the grid (1-based; chains are dealt
+        /// round-robin); join the shard folders with `drillsim merge`.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Join the folders of a sharded sweep and write its outputs.
+    Merge {
+        /// Shard folders of one sweep.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output folder [default: the first DIR].
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
     },
     /// Validate a scenario file without running it (exit code 2 if refused).
     Check {
@@ -71,11 +108,38 @@ fn load(path: Option<&Path>) -> Result<Scenario, ExitCode> {
     }
 }
 
+fn report_sweep(r: &drillsim::sweep::SweepReport, dir: &Path) -> ExitCode {
+    println!(
+        "{} points: {} completed, {} diverged, {} failed ({} run now, {} already done, {:.1} s)",
+        r.points, r.completed, r.diverged, r.failed, r.ran, r.skipped, r.wall_time
+    );
+    if r.complete {
+        println!("outputs in {}", dir.display());
+    } else {
+        println!(
+            "{} of {} points in {}; the rest belong to other shards: join them with `drillsim merge`",
+            r.completed + r.diverged + r.failed,
+            r.points,
+            dir.display()
+        );
+    }
+    ExitCode::SUCCESS
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Check { scenario } => match load(Some(&scenario)) {
             Ok(sc) => {
+                if sc.sweep.is_some() {
+                    match drillsim::sweep::grid::expand(&sc) {
+                        Ok(g) => println!("sweep: {} grid points, all valid", g.points.len()),
+                        Err(e) => {
+                            eprintln!("error: {e}");
+                            return ExitCode::from(2);
+                        }
+                    }
+                }
                 println!(
                     "{}: ok ({}, {} s, hash {})",
                     scenario.display(),
@@ -91,6 +155,7 @@ fn main() -> ExitCode {
             scenario,
             out,
             json,
+            plots,
         } => {
             let sc = match load(scenario.as_deref()) {
                 Ok(sc) => sc,
@@ -104,7 +169,17 @@ fn main() -> ExitCode {
                 sc.duration,
                 dir.display()
             );
-            match drillsim::run::run_to_dir(&sc, &dir, None) {
+            let mut mem = drillsim::record::Memory::default();
+            let extra: Option<&mut dyn drillsim::record::Sink> =
+                if plots { Some(&mut mem) } else { None };
+            let result = drillsim::run::run_to_dir(&sc, &dir, extra);
+            if plots && result.is_ok() {
+                if let Err(e) = drillsim::plot::run::all(&dir, &sc, &mem.samples) {
+                    eprintln!("error: drawing the plots in {}: {e}", dir.display());
+                    return ExitCode::from(1);
+                }
+            }
+            match result {
                 Err(e) => {
                     eprintln!("error: writing the output in {}: {e}", dir.display());
                     ExitCode::from(1)
@@ -158,6 +233,69 @@ fn main() -> ExitCode {
                             ExitCode::from(1)
                         }
                     }
+                }
+            }
+        }
+        Command::Sweep {
+            scenario,
+            out,
+            threads,
+            shard,
+            quiet,
+        } => {
+            let sc = match load(Some(&scenario)) {
+                Ok(sc) => sc,
+                Err(code) => return code,
+            };
+            let shard = match shard.as_deref().map(Shard::parse) {
+                None => Shard::ALL,
+                Some(Ok(s)) => s,
+                Some(Err(e)) => {
+                    eprintln!("error: --shard: {e}");
+                    return ExitCode::from(2);
+                }
+            };
+            let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
+            let opts = drillsim::sweep::Options {
+                out: dir.clone(),
+                threads,
+                shard,
+                progress: !quiet,
+            };
+            match drillsim::sweep::sweep(&sc, &opts) {
+                Err(SweepError::Input(e)) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(2)
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(1)
+                }
+                Ok(r) => report_sweep(&r, &dir),
+            }
+        }
+        Command::Merge { dirs, out } => {
+            let out = out.unwrap_or_else(|| dirs[0].clone());
+            match drillsim::sweep::merge(&dirs, &out) {
+                Err(SweepError::Input(e)) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(2)
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(1)
+                }
+                Ok((r, missing)) => {
+                    if !missing.is_empty() {
+                        eprintln!(
+                            "error: {} of {} grid points are in none of the folders (first: {}); run the missing shards",
+                            missing.len(),
+                            r.points,
+                            missing[0]
+                        );
+                        return ExitCode::from(1);
+                    }
+                    report_sweep(&r, &out)
                 }
             }
         }

@@ -1,0 +1,453 @@
+//! Parametric sweeps (`drillsim sweep`, `drillsim merge`): a grid of runs of
+//! one scenario, in parallel, resumable, shardable, with the analyses of
+//! [`crate::analysis`] and the figures of [`crate::plot`].
+//!
+//! The sweep folder holds:
+//!
+//! - `manifest.json`: the scenario text and hash the folder belongs to (a
+//!   folder of another scenario is refused, never mixed);
+//! - `points/NNNNNN.json`: one result per grid point, written atomically
+//!   (temporary file + rename) as soon as the point is done. A killed sweep
+//!   leaves whole files only; run again, it skips the points already there
+//!   and redoes the rest. This is also how shards are merged;
+//! - once every point is there: `runs.csv`, `poincare.csv`, `sweep.json` and
+//!   the PNG figures (see [`outputs`]).
+//!
+//! Runs go through [`crate::run::run_into`], so any engine the scenario names
+//! runs. Results do not depend on the number of threads: each point (or
+//! quasi-static chain) is computed alone, and the outputs are written in grid
+//! order from the point files.
+
+pub mod grid;
+pub mod outputs;
+
+use crate::analysis::{self, poincare::Dot, Metrics, RigInfo};
+use crate::record::{Memory, Outcome, Sample};
+use crate::rom::PolarState;
+use crate::scenario::{AxisValue, Scenario, ScenarioError, SweepMode};
+use crate::sink::write_atomic;
+use grid::{Branch, Grid, Point, Shard};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// How a grid point's run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    /// Reached its end time.
+    Completed,
+    /// Ran away (penetration deeper than the clearance, non-finite state) or the integrator gave up.
+    Diverged,
+    /// The run failed (an I/O error or a panic in the engine).
+    Failed,
+}
+
+impl Status {
+    /// `completed`, `diverged`, `failed`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Completed => "completed",
+            Status::Diverged => "diverged",
+            Status::Failed => "failed",
+        }
+    }
+}
+
+/// The result of one grid point (`points/NNNNNN.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PointResult {
+    /// Grid index.
+    pub index: usize,
+    /// Axis values.
+    pub values: Vec<AxisValue>,
+    /// Quasi-static branch.
+    pub branch: Branch,
+    /// Chain.
+    pub chain: usize,
+    /// Hash of the point's scenario text (a stale file is redone).
+    pub scenario_hash: String,
+    /// How the run ended.
+    pub status: Status,
+    /// Divergence time \[s\] (diverged runs).
+    pub diverged_at: Option<f64>,
+    /// The error or divergence reason.
+    pub error: String,
+    /// `initial` (the scenario's initial state) or `previous` (a quasi-static
+    /// run started from the previous speed's final state).
+    pub started_from: String,
+    /// Metrics (completed runs).
+    pub metrics: Option<Metrics>,
+    /// Once-per-revolution dots (completed runs).
+    pub dots: Vec<Dot>,
+    /// Final state `[rho, theta, phi, alpha, psi, rho_dot, theta_dot,
+    /// phi_dot, alpha_dot, psi_dot]` (completed runs; a quasi-static chain
+    /// goes on from it).
+    pub final_state: Option<[f64; 10]>,
+    /// Accepted integrator steps.
+    pub steps: u64,
+    /// Wall time of the run \[s\] (not in `runs.csv`: it differs between machines).
+    pub wall_time: f64,
+}
+
+impl PointResult {
+    /// The final state as a polar state.
+    pub fn final_polar(&self) -> Option<PolarState> {
+        self.final_state.map(|a| PolarState {
+            rho: a[0],
+            theta: a[1],
+            phi: a[2],
+            alpha: a[3],
+            psi: a[4],
+            rho_dot: a[5],
+            theta_dot: a[6],
+            phi_dot: a[7],
+            alpha_dot: a[8],
+            psi_dot: a[9],
+        })
+    }
+}
+
+fn state_of(s: &Sample) -> [f64; 10] {
+    [
+        s.rho,
+        s.theta,
+        s.phi,
+        s.alpha,
+        s.psi,
+        s.rho_dot,
+        s.theta_dot,
+        s.phi_dot,
+        s.alpha_dot,
+        s.psi_dot,
+    ]
+}
+
+/// Runs one grid point, from `start` if given (quasi-static), and analyses it.
+pub fn run_point(p: &Point, start: Option<PolarState>) -> PointResult {
+    let sc = match start {
+        Some(s) => p.scenario.starting_from(s),
+        None => p.scenario.clone(),
+    };
+    let mut r = PointResult {
+        index: p.index,
+        values: p.values.clone(),
+        branch: p.branch,
+        chain: p.chain,
+        scenario_hash: p.scenario.hash(),
+        status: Status::Failed,
+        diverged_at: None,
+        error: String::new(),
+        started_from: if start.is_some() {
+            "previous"
+        } else {
+            "initial"
+        }
+        .into(),
+        metrics: None,
+        dots: Vec::new(),
+        final_state: None,
+        steps: 0,
+        wall_time: 0.0,
+    };
+    let res = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let mut mem = Memory::default();
+        crate::run::run_into(&sc, &mut mem).map(|rep| (rep, mem))
+    }));
+    match res {
+        Err(panic) => {
+            r.error = format!(
+                "the engine panicked: {}",
+                panic
+                    .downcast_ref::<String>()
+                    .map(String::as_str)
+                    .or_else(|| panic.downcast_ref::<&str>().copied())
+                    .unwrap_or("?")
+            );
+        }
+        Ok(Err(e)) => r.error = format!("run failed: {e}"),
+        Ok(Ok((rep, mem))) => {
+            r.steps = rep.stats.steps;
+            r.wall_time = rep.wall_time;
+            match rep.outcome {
+                Outcome::Diverged { t, reason } => {
+                    r.status = Status::Diverged;
+                    r.diverged_at = Some(t);
+                    r.error = reason;
+                }
+                Outcome::Completed => {
+                    r.status = Status::Completed;
+                    let rig = RigInfo::of(&sc.params);
+                    r.metrics = Some(analysis::metrics(&mem.samples, rig, sc.transient));
+                    r.dots =
+                        analysis::poincare::poincare(analysis::after(&mem.samples, sc.transient));
+                    r.final_state = mem.samples.last().map(state_of);
+                }
+            }
+        }
+    }
+    r
+}
+
+/// Options of a sweep.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// The sweep folder.
+    pub out: PathBuf,
+    /// Worker threads (0: one per core).
+    pub threads: usize,
+    /// Which slice of the grid to run.
+    pub shard: Shard,
+    /// Draw a progress bar on stderr.
+    pub progress: bool,
+}
+
+/// What a sweep (or merge) did.
+#[derive(Debug, Clone, Serialize)]
+pub struct SweepReport {
+    /// Points in the grid.
+    pub points: usize,
+    /// Points this invocation ran.
+    pub ran: usize,
+    /// Points found done and skipped (resume).
+    pub skipped: usize,
+    /// Completed runs (of the points present).
+    pub completed: usize,
+    /// Runs that diverged (ran away).
+    pub diverged: usize,
+    /// Runs that failed.
+    pub failed: usize,
+    /// Wall time of this invocation \[s\].
+    pub wall_time: f64,
+    /// Whether all points are present and the outputs were written.
+    pub complete: bool,
+}
+
+/// Errors of a sweep: bad input (exit 2) or I/O (exit 1).
+#[derive(Debug)]
+pub enum SweepError {
+    /// The scenario or the grid was refused.
+    Input(ScenarioError),
+    /// Anything else (folder of another sweep, I/O).
+    Other(String),
+}
+
+impl std::fmt::Display for SweepError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SweepError::Input(e) => write!(f, "{e}"),
+            SweepError::Other(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl From<std::io::Error> for SweepError {
+    fn from(e: std::io::Error) -> Self {
+        SweepError::Other(e.to_string())
+    }
+}
+
+/// The folder's manifest.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Manifest {
+    /// Scenario source file.
+    pub source: String,
+    /// Scenario text.
+    pub text: String,
+    /// FNV-1a hash of the text.
+    pub scenario_hash: String,
+    /// Grid points.
+    pub points: usize,
+}
+
+fn point_path(dir: &Path, index: usize) -> PathBuf {
+    dir.join("points").join(format!("{index:06}.json"))
+}
+
+/// Reads a point file; `None` if absent, unreadable, or not this point's.
+pub fn read_point(dir: &Path, p: &Point) -> Option<PointResult> {
+    let bytes = std::fs::read(point_path(dir, p.index)).ok()?;
+    let r: PointResult = serde_json::from_slice(&bytes).ok()?;
+    (r.index == p.index && r.scenario_hash == p.scenario.hash() && r.values == p.values)
+        .then_some(r)
+}
+
+fn write_point(dir: &Path, r: &PointResult) -> std::io::Result<()> {
+    let json = serde_json::to_vec(r).map_err(std::io::Error::other)?;
+    write_atomic(&point_path(dir, r.index), &json)
+}
+
+fn prepare(dir: &Path, base: &Scenario, grid: &Grid) -> Result<(), SweepError> {
+    std::fs::create_dir_all(dir.join("points"))?;
+    let m = Manifest {
+        source: base.source.clone(),
+        text: base.text.clone(),
+        scenario_hash: base.hash(),
+        points: grid.points.len(),
+    };
+    let path = dir.join("manifest.json");
+    if let Ok(bytes) = std::fs::read(&path) {
+        let old: Manifest = serde_json::from_slice(&bytes).map_err(|e| {
+            SweepError::Other(format!("{}: unreadable manifest: {e}", path.display()))
+        })?;
+        if old.scenario_hash != m.scenario_hash {
+            return Err(SweepError::Other(format!(
+                "{} holds a sweep of another scenario ({}, hash {}); use another --out or remove it",
+                dir.display(),
+                old.source,
+                old.scenario_hash
+            )));
+        }
+        return Ok(());
+    }
+    let json = serde_json::to_vec_pretty(&m).map_err(std::io::Error::other)?;
+    write_atomic(&path, &json)?;
+    Ok(())
+}
+
+/// Runs (the shard of) a sweep into `opts.out`, resuming what is there; writes
+/// the outputs when the folder then holds every point.
+pub fn sweep(base: &Scenario, opts: &Options) -> Result<SweepReport, SweepError> {
+    let start = std::time::Instant::now();
+    let grid = grid::expand(base).map_err(SweepError::Input)?;
+    prepare(&opts.out, base, &grid)?;
+    let chains: Vec<&[Point]> = grid
+        .points
+        .chunk_by(|a, b| a.chain == b.chain)
+        .filter(|c| opts.shard.holds(c[0].chain))
+        .collect();
+    let mine: usize = chains.iter().map(|c| c.len()).sum();
+    let bar = if opts.progress {
+        indicatif::ProgressBar::new(mine as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:30}] {pos}/{len} runs, ETA {eta} {msg}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.threads)
+        .build()
+        .map_err(|e| SweepError::Other(format!("thread pool: {e}")))?;
+    let quasi = grid.spec.mode == SweepMode::QuasiStatic;
+    let dir = &opts.out;
+    let counts: Vec<std::io::Result<(usize, usize)>> = pool.install(|| {
+        chains
+            .par_iter()
+            .map(|chain| {
+                let (mut ran, mut skipped) = (0, 0);
+                let mut prev: Option<PointResult> = None;
+                for p in chain.iter() {
+                    let r = match read_point(dir, p) {
+                        Some(r) => {
+                            skipped += 1;
+                            r
+                        }
+                        None => {
+                            let from = if quasi {
+                                prev.as_ref().and_then(|q| q.final_polar())
+                            } else {
+                                None
+                            };
+                            let r = run_point(p, from);
+                            write_point(dir, &r)?;
+                            ran += 1;
+                            r
+                        }
+                    };
+                    bar.inc(1);
+                    prev = Some(r);
+                }
+                Ok((ran, skipped))
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    let (mut ran, mut skipped) = (0, 0);
+    for c in counts {
+        let (r, s) = c?;
+        ran += r;
+        skipped += s;
+    }
+    let mut report = finish(dir, base, &grid)?;
+    report.ran = ran;
+    report.skipped = skipped;
+    report.wall_time = start.elapsed().as_secs_f64();
+    Ok(report)
+}
+
+/// Counts what the folder holds and, if every point is there, writes the outputs.
+fn finish(dir: &Path, base: &Scenario, grid: &Grid) -> Result<SweepReport, SweepError> {
+    let found: Vec<Option<PointResult>> = grid.points.iter().map(|p| read_point(dir, p)).collect();
+    let have: Vec<PointResult> = found.into_iter().flatten().collect();
+    let count = |s: Status| have.iter().filter(|r| r.status == s).count();
+    let complete = have.len() == grid.points.len();
+    if complete {
+        outputs::write(dir, base, grid, &have)?;
+    }
+    Ok(SweepReport {
+        points: grid.points.len(),
+        ran: 0,
+        skipped: 0,
+        completed: count(Status::Completed),
+        diverged: count(Status::Diverged),
+        failed: count(Status::Failed),
+        wall_time: 0.0,
+        complete,
+    })
+}
+
+/// Joins the point files of shard folders into `out` (which may be one of
+/// them) and writes the outputs. All folders must hold the same scenario.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(SweepReport, Vec<usize>), SweepError> {
+    let start = std::time::Instant::now();
+    let mut manifest: Option<Manifest> = None;
+    for d in dirs {
+        let path = d.join("manifest.json");
+        let bytes = std::fs::read(&path).map_err(|e| {
+            SweepError::Other(format!("{}: {e} (not a sweep folder?)", path.display()))
+        })?;
+        let m: Manifest = serde_json::from_slice(&bytes)
+            .map_err(|e| SweepError::Other(format!("{}: {e}", path.display())))?;
+        if let Some(first) = &manifest {
+            if first.scenario_hash != m.scenario_hash {
+                return Err(SweepError::Other(format!(
+                    "{} holds another scenario ({}) than {} ({})",
+                    d.display(),
+                    m.source,
+                    dirs[0].display(),
+                    first.source
+                )));
+            }
+        }
+        manifest.get_or_insert(m);
+    }
+    let m = manifest.ok_or_else(|| SweepError::Other("merge: no folder given".into()))?;
+    let stem = Path::new(&m.source)
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "scenario".into());
+    let base = crate::scenario::parse(&m.text, &m.source, &stem).map_err(SweepError::Input)?;
+    let grid = grid::expand(&base).map_err(SweepError::Input)?;
+    prepare(out, &base, &grid)?;
+    for p in &grid.points {
+        if read_point(out, p).is_some() {
+            continue;
+        }
+        if let Some(r) = dirs.iter().find_map(|d| read_point(d, p)) {
+            write_point(out, &r)?;
+        }
+    }
+    let mut report = finish(out, &base, &grid)?;
+    let missing: Vec<usize> = grid
+        .points
+        .iter()
+        .filter(|p| read_point(out, p).is_none())
+        .map(|p| p.index)
+        .collect();
+    report.wall_time = start.elapsed().as_secs_f64();
+    Ok((report, missing))
+}
