@@ -1,0 +1,310 @@
+//! `drillsim sweep` and `drillsim merge`: refusal of bad grids before any run,
+//! results independent of the thread count, resume after an interruption,
+//! sharded + merged equal to unsharded, failed runs recorded, quasi-static
+//! chains, and the figures.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn drillsim() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_drillsim"))
+}
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("drillsim-sweep-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A small, fast grid: rom.exact3, 4 s runs, 3 speeds x 2 mu x 2 m_b.
+const BASE: &str = r#"schema = 1
+name = "small"
+model = "rom.exact3"
+duration = 4.0
+[rig]
+table = "table-3.3"
+m_b = 0.03
+[contact]
+mu_s = 0.3
+mu_k = 0.3
+[drive]
+speed_rpm = 50.0
+[initial]
+rho = 0.019
+[output]
+sample_rate = 200.0
+transient = 1.0
+"#;
+
+const GRID: &str = r#"[sweep]
+drive.speed_rpm = { from = 40.0, to = 200.0, step = 80.0 }
+contact.mu = [0.1, 0.7]
+rig.m_b = [0.01, 0.08]
+"#;
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let f = dir.join(name);
+    std::fs::write(&f, text).unwrap();
+    f
+}
+
+fn sweep(file: &Path, out: &Path, extra: &[&str]) -> Output {
+    let o = drillsim()
+        .arg("sweep")
+        .arg(file)
+        .arg("--out")
+        .arg(out)
+        .arg("--quiet")
+        .args(extra)
+        .output()
+        .unwrap();
+    o
+}
+
+fn ok(o: &Output) -> String {
+    assert!(
+        o.status.success(),
+        "exit {:?}: {}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn bad_grids_are_refused_before_any_run() {
+    let d = tmpdir("bad");
+    let cases: &[(&str, &[&str])] = &[
+        (
+            "[sweep]\nrig.mass_of_moon = [1.0, 2.0]\n",
+            &["sweep.rig.mass_of_moon", "unknown field"],
+        ),
+        (
+            "[sweep]\nwarp = [1.0]\n",
+            &["sweep.warp", "names no parameter"],
+        ),
+        (
+            "[sweep]\ndrive.speed_rpm = { from = 100.0, to = 10.0, step = 5.0 }\n",
+            &["sweep.drive.speed_rpm", "empty range"],
+        ),
+        (
+            "[sweep]\ndrive.speed_rpm = { from = 10.0, to = 100.0, step = 0.0 }\n",
+            &["sweep.drive.speed_rpm.step", "zero"],
+        ),
+        ("[sweep]\nrig.m_b = []\n", &["sweep.rig.m_b", "empty list"]),
+        (
+            "[sweep]\nrig.m_b = [0.01, -0.02]\n",
+            &["sweep.rig.m_b", "-0.02", "must be a finite number >= 0"],
+        ),
+        (
+            "[sweep]\ncontact.pair = [\"rubber-aluminium\", \"glass-ice\"]\n",
+            &["sweep.contact.pair", "glass-ice", "unknown friction pair"],
+        ),
+        (
+            "[sweep]\nmode = \"quasi-static\"\nrig.m_b = [0.01]\n",
+            &["sweep.mode", "drive.speed_rpm"],
+        ),
+    ];
+    for (i, (grid, expect)) in cases.iter().enumerate() {
+        let f = write(&d, &format!("bad{i}.toml"), &format!("{BASE}{grid}"));
+        let out = d.join(format!("out{i}"));
+        for sub in ["check", "sweep"] {
+            let mut cmd = drillsim();
+            cmd.arg(sub).arg(&f);
+            if sub == "sweep" {
+                cmd.arg("--out").arg(&out).arg("--quiet");
+            }
+            let o = cmd.output().unwrap();
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{sub} case {i}: {err}");
+            assert!(
+                err.contains(&format!("bad{i}.toml")),
+                "names the file: {err}"
+            );
+            for e in *expect {
+                assert!(err.contains(e), "case {i}: expected `{e}` in: {err}");
+            }
+            assert!(!out.exists(), "case {i}: nothing may be written");
+        }
+    }
+    // A bad shard spec.
+    let f = write(&d, "good.toml", &format!("{BASE}{GRID}"));
+    for spec in ["5/4", "0/3", "x"] {
+        let o = sweep(&f, &d.join("shard"), &["--shard", spec]);
+        assert_eq!(o.status.code(), Some(2), "{spec}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains("--shard"));
+        assert!(!d.join("shard").exists());
+    }
+}
+
+#[test]
+fn thread_count_resume_and_shards_give_identical_outputs() {
+    let d = tmpdir("det");
+    let f = write(&d, "small.toml", &format!("{BASE}{GRID}"));
+    let one = d.join("one");
+    let two = d.join("two");
+    let s1 = ok(&sweep(&f, &one, &["--threads", "1"]));
+    assert!(s1.contains("12 points: 12 completed"), "{s1}");
+    ok(&sweep(&f, &two, &["--threads", "2"]));
+    let runs = read(&one.join("runs.csv"));
+    assert_eq!(runs.lines().count(), 13);
+    assert_eq!(runs, read(&two.join("runs.csv")), "1 vs 2 threads");
+    assert_eq!(
+        read(&one.join("poincare.csv")),
+        read(&two.join("poincare.csv"))
+    );
+    for png in ["characteristic.png", "extremes.png", "phase-map.png"] {
+        let b = std::fs::read(one.join(png)).unwrap();
+        assert!(b.len() > 1000 && b.starts_with(b"\x89PNG"), "{png}");
+    }
+
+    // Resume: an interrupted sweep leaves some point files, maybe a temporary
+    // file and (worst case) a truncated point file; the outputs are not there yet.
+    let part = d.join("part");
+    std::fs::create_dir_all(part.join("points")).unwrap();
+    std::fs::copy(one.join("manifest.json"), part.join("manifest.json")).unwrap();
+    for i in [0, 3, 4, 9] {
+        let n = format!("points/{i:06}.json");
+        std::fs::copy(one.join(&n), part.join(&n)).unwrap();
+    }
+    let half = read(&one.join("points/000005.json"));
+    std::fs::write(part.join("points/000005.json"), &half[..half.len() / 2]).unwrap();
+    std::fs::write(part.join("points/000006.json.tmp"), "{\"index\": 6").unwrap();
+    let s = ok(&sweep(&f, &part, &["--threads", "2"]));
+    assert!(s.contains("8 run now, 4 already done"), "{s}");
+    assert_eq!(
+        read(&part.join("runs.csv")),
+        runs,
+        "resumed == uninterrupted"
+    );
+    // Run again: nothing left to do.
+    let s = ok(&sweep(&f, &part, &[]));
+    assert!(s.contains("0 run now, 12 already done"), "{s}");
+
+    // Shards: 3 slices in 3 folders, merged.
+    let shards: Vec<PathBuf> = (1..=3).map(|i| d.join(format!("shard{i}"))).collect();
+    for (i, dir) in shards.iter().enumerate() {
+        let s = ok(&sweep(&f, dir, &["--shard", &format!("{}/3", i + 1)]));
+        assert!(s.contains("drillsim merge"), "{s}");
+        assert!(!dir.join("runs.csv").exists());
+    }
+    // Merging two of three shards is refused (points missing).
+    let o = drillsim()
+        .arg("merge")
+        .args(&shards[..2])
+        .arg("--out")
+        .arg(d.join("merged2"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("4 of 12 grid points"));
+    let merged = d.join("merged");
+    ok(&drillsim()
+        .arg("merge")
+        .args(&shards)
+        .arg("--out")
+        .arg(&merged)
+        .output()
+        .unwrap());
+    assert_eq!(
+        read(&merged.join("runs.csv")),
+        runs,
+        "sharded + merged == unsharded"
+    );
+    assert_eq!(
+        read(&merged.join("poincare.csv")),
+        read(&one.join("poincare.csv"))
+    );
+
+    // A folder of another scenario is refused, not mixed.
+    let other = write(
+        &d,
+        "other.toml",
+        &format!("{BASE}{GRID}").replace("4.0", "3.0"),
+    );
+    let o = sweep(&other, &one, &[]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("another scenario"));
+}
+
+#[test]
+fn a_diverging_run_is_recorded_and_the_sweep_goes_on() {
+    // RK4 with dt = 50 ms is unstable on the contact stiffness (omega ~ 600
+    // rad/s needs dt < 4.6 ms) and the rotor starts in contact: that point
+    // must diverge, the other completes.
+    let d = tmpdir("fail");
+    let text = BASE
+        .replace(
+            "[output]\nsample_rate = 200.0",
+            "[integrator]\nmethod = \"rk4\"\ndt = 1e-4\n[output]\nsample_rate = 10.0",
+        )
+        .replace("m_b = 0.03", "m_b = 0.08")
+        .replace("rho = 0.019", "rho = 0.0197")
+        + "[sweep]\nintegrator.dt = [1e-4, 0.05]\n";
+    let f = write(&d, "fail.toml", &text);
+    let s = ok(&sweep(&f, &d.join("out"), &[]));
+    assert!(s.contains("2 points: 1 completed, 1 diverged"), "{s}");
+    let runs = read(&d.join("out/runs.csv"));
+    let rows: Vec<&str> = runs.lines().collect();
+    assert!(rows[1].contains(",completed,"), "{}", rows[1]);
+    assert!(rows[2].contains(",diverged,"), "{}", rows[2]);
+    let json = read(&d.join("out/sweep.json"));
+    assert!(json.contains("\"diverged\": 1"), "{json}");
+}
+
+#[test]
+fn quasi_static_chains_run_up_then_down_from_the_previous_state() {
+    let d = tmpdir("qs");
+    let text = format!(
+        "{BASE}[sweep]\nmode = \"quasi-static\"\ndrive.speed_rpm = [40.0, 120.0, 200.0]\nrig.m_b = [0.01, 0.08]\n"
+    );
+    let f = write(&d, "qs.toml", &text);
+    let s = ok(&sweep(&f, &d.join("out"), &["--threads", "2"]));
+    assert!(s.contains("10 points"), "{s}");
+    let runs = read(&d.join("out/runs.csv"));
+    let rows: Vec<Vec<&str>> = runs
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    // Per chain: up 40, 120, 200, then down 120, 40.
+    let want = [
+        ("up", "40"),
+        ("up", "120"),
+        ("up", "200"),
+        ("down", "120"),
+        ("down", "40"),
+    ];
+    for (k, r) in rows.iter().enumerate() {
+        let (branch, speed) = want[k % 5];
+        assert_eq!((r[2], r[4]), (branch, speed), "row {k}: {r:?}");
+        assert_eq!(r[1], (k / 5).to_string());
+        let from = if k % 5 == 0 { "initial" } else { "previous" };
+        assert_eq!(r[6], from, "row {k}");
+    }
+}
+
+#[test]
+fn run_plots_writes_four_pngs() {
+    let d = tmpdir("plots");
+    let f = write(&d, "one.toml", BASE);
+    let out = d.join("out");
+    ok(&drillsim()
+        .arg("run")
+        .arg(&f)
+        .arg("--out")
+        .arg(&out)
+        .arg("--plots")
+        .output()
+        .unwrap());
+    for png in ["orbit.png", "rho.png", "phase-portrait.png", "spectra.png"] {
+        let b = std::fs::read(out.join(png)).unwrap();
+        assert!(b.len() > 1000 && b.starts_with(b"\x89PNG"), "{png}");
+        assert!(!out.join(png.replace(".png", ".tmp.png")).exists());
+    }
+}
