@@ -91,3 +91,68 @@ pub fn rom_suite(reps: usize) -> Vec<BenchResult> {
     ));
     out
 }
+
+/// The Figs. 4.6-4.8 grid files (`scenarios/sweep-figs-4.6-4.8*.toml`).
+pub const FIGS_GRID: [(&str, &str); 2] = [
+    (
+        "exact3",
+        include_str!("../scenarios/sweep-figs-4.6-4.8-exact3.toml"),
+    ),
+    (
+        "liao3",
+        include_str!("../scenarios/sweep-figs-4.6-4.8.toml"),
+    ),
+];
+
+/// Times one sweep of the Figs. 4.6-4.8 grid (9 panels x 39 speeds, 60 s
+/// each) on `model` (`exact3` or `liao3`) with `threads` workers (0: one
+/// per core), analyses and figures included, into a temporary folder that is
+/// removed afterwards. Also returns the sweep's report (diverged runs).
+pub fn figs_grid(
+    model: &str,
+    threads: usize,
+) -> Result<(BenchResult, crate::sweep::SweepReport), String> {
+    let (_, text) = FIGS_GRID
+        .iter()
+        .find(|(m, _)| *m == model)
+        .ok_or_else(|| format!("unknown grid model `{model}`; known: exact3, liao3"))?;
+    let sc = crate::scenario::parse(text, "<embedded figs grid>", "figs-grid")
+        .map_err(|e| e.to_string())?;
+    let out = std::env::temp_dir().join(format!("drillsim-bench-grid-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let opts = crate::sweep::Options {
+        out: out.clone(),
+        threads,
+        shard: crate::sweep::grid::Shard::ALL,
+        progress: true,
+    };
+    let t = Instant::now();
+    let r = crate::sweep::sweep(&sc, &opts).map_err(|e| e.to_string());
+    let wall = t.elapsed().as_secs_f64();
+    let steps = std::fs::read(out.join("sweep.json"))
+        .ok()
+        .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+        .and_then(|v| v["steps"].as_u64())
+        .unwrap_or(0);
+    let _ = std::fs::remove_dir_all(&out);
+    let r = r?;
+    Ok((
+        BenchResult {
+            name: format!(
+                "Figs. 4.6-4.8 grid on rom.{model}: {} runs x 60 s, {} threads",
+                r.points,
+                if threads == 0 {
+                    rayon::current_num_threads()
+                } else {
+                    threads
+                }
+            ),
+            median: wall,
+            min: wall,
+            reps: 1,
+            steps,
+            evaluations: 0,
+        },
+        r,
+    ))
+}

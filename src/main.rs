@@ -87,11 +87,18 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Time the engines (the same suite as `cargo bench`).
+    /// Time the engines (the same suite as `cargo bench`), or with --grid
+    /// the Figs. 4.6-4.8 sweep (351 runs of 60 s).
     Bench {
         /// Repetitions of each single-run benchmark.
         #[arg(long, default_value_t = 7)]
         reps: usize,
+        /// Time the Figs. 4.6-4.8 grid on this model instead (exact3 or liao3).
+        #[arg(long, value_name = "MODEL")]
+        grid: Option<String>,
+        /// Worker threads of the grid benchmark [default: one per core].
+        #[arg(long, value_name = "N", default_value_t = 0)]
+        threads: usize,
     },
 }
 
@@ -325,7 +332,24 @@ fn main() -> ExitCode {
             }
             ExitCode::SUCCESS
         }
-        Command::Bench { reps } => {
+        Command::Bench {
+            grid: Some(model),
+            threads,
+            ..
+        } => match drillsim::bench::figs_grid(&model, threads) {
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+            Ok((b, r)) => {
+                println!(
+                    "{:<62} {:>9.2} s  ({} steps; {} completed, {} diverged, {} failed)",
+                    b.name, b.median, b.steps, r.completed, r.diverged, r.failed
+                );
+                ExitCode::SUCCESS
+            }
+        },
+        Command::Bench { reps, .. } => {
             for r in drillsim::bench::rom_suite(reps.max(1)) {
                 println!(
                     "{:<62} median {:>9.3} ms  min {:>9.3} ms  ({} steps, {} evaluations)",

@@ -26,6 +26,16 @@ fn x_of(v: &AxisValue, k: usize) -> f64 {
     }
 }
 
+/// A tick label with as many decimals as the axis span needs.
+fn tick(x: f64, span: f64) -> String {
+    let decimals = if span >= 20.0 {
+        0
+    } else {
+        (2.0 - span.log10().floor()).clamp(0.0, 6.0) as usize
+    };
+    format!("{x:.decimals$}")
+}
+
 fn short(key: &str) -> &str {
     key.rsplit('.').next().unwrap_or(key)
 }
@@ -191,6 +201,8 @@ pub fn characteristic(
                 .map_err(io_err)?;
             ch.configure_mesh()
                 .x_desc(xname.as_str())
+                .x_labels(10)
+                .x_label_formatter(&|x: &f64| tick(*x, x1 - x0))
                 .y_desc("rho [mm]")
                 .label_style((FAMILY, 12))
                 .draw()
@@ -259,6 +271,8 @@ pub fn extremes(
                 .map_err(io_err)?;
             ch.configure_mesh()
                 .x_desc(xname.as_str())
+                .x_labels(10)
+                .x_label_formatter(&|x: &f64| tick(*x, x1 - x0))
                 .y_desc("rho max / min [mm]")
                 .label_style((FAMILY, 12))
                 .draw()
@@ -355,6 +369,8 @@ pub fn phase_map(dir: &Path, grid: &Grid, results: &[PointResult]) -> std::io::R
             .map_err(io_err)?;
         ch.configure_mesh()
             .x_desc(xname.as_str())
+            .x_labels(10)
+            .x_label_formatter(&|x: &f64| tick(*x, x1 - x0))
             .y_labels(n.max(1) * 2 + 1)
             .y_label_formatter(&|y: &f64| {
                 let f = y - y.floor();
