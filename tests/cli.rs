@@ -222,13 +222,19 @@ fn every_shipped_scenario_runs() {
             "{} must start with a comment saying what it reproduces",
             path.display()
         );
-        let out = drillsim()
-            .arg("run")
-            .arg(&path)
-            .arg("--out")
-            .arg(out_root.join(path.file_stem().unwrap()))
-            .output()
-            .unwrap();
+        // A sweep file is checked (every grid point is validated); its grid
+        // is too long to run here (tests/exact3_grid.rs runs a subset).
+        let out = if text.contains("\n[sweep]") {
+            drillsim().arg("check").arg(&path).output().unwrap()
+        } else {
+            drillsim()
+                .arg("run")
+                .arg(&path)
+                .arg("--out")
+                .arg(out_root.join(path.file_stem().unwrap()))
+                .output()
+                .unwrap()
+        };
         assert!(
             out.status.success(),
             "{}: {}",

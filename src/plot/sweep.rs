@@ -336,7 +336,7 @@ pub fn extremes(
             &strip,
             &[],
             &[
-                ("rho max..min", RGBColor(31, 119, 180)),
+                ("rho max / min band", RGBColor(31, 119, 180)),
                 ("contact", RGBColor(220, 220, 220)),
                 ("clearance (dashed)", BLACK),
             ],
