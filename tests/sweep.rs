@@ -308,3 +308,54 @@ fn run_plots_writes_four_pngs() {
         assert!(!out.join(png.replace(".png", ".tmp.png")).exists());
     }
 }
+
+#[test]
+fn ranges_and_lists_expand_to_the_values_asked_for() {
+    use drillsim::scenario::{parse, AxisValue, SweepMode};
+    let sc = |grid: &str| {
+        parse(&format!("{BASE}{grid}"), "<test>", "t").unwrap_or_else(|e| panic!("{e}"))
+    };
+    let nums = |sc: &drillsim::scenario::Scenario, k: usize| -> Vec<f64> {
+        sc.sweep.as_ref().unwrap().axes[k]
+            .values
+            .iter()
+            .map(|v| match v {
+                AxisValue::Number(x) => *x,
+                AxisValue::Text(_) => f64::NAN,
+            })
+            .collect()
+    };
+    // 10 to 200 by 5: 39 speeds, both ends included (Figs. 4.6-4.8).
+    let s = sc("[sweep]\ndrive.speed_rpm = { from = 10.0, to = 200.0, step = 5.0 }\n");
+    let v = nums(&s, 0);
+    assert_eq!(v.len(), 39);
+    assert_eq!((v[0], v[38]), (10.0, 200.0));
+    // Descending with a negative step; a count; a list; the speed axis goes last.
+    let s = sc("[sweep]\ndrive.speed_rpm = { from = 30, to = 10, step = -10 }\nrig.m_b = { from = 0.0, to = 0.02, count = 3 }\nmode = \"quasi-static\"\n");
+    let spec = s.sweep.as_ref().unwrap();
+    assert_eq!(spec.mode, SweepMode::QuasiStatic);
+    assert_eq!(spec.axes[0].key, "rig.m_b");
+    assert_eq!(nums(&s, 0), vec![0.0, 0.01, 0.02]);
+    assert_eq!(nums(&s, 1), vec![30.0, 20.0, 10.0]);
+    let g = drillsim::sweep::grid::expand(&s).unwrap();
+    // 3 chains of up 3 + down 2.
+    assert_eq!(g.points.len(), 15);
+    assert_eq!(g.chains(), 3);
+    // A grid point is the base scenario with the axis values written in.
+    let p = &g.points[1];
+    assert_eq!(p.scenario.params.m_b, 0.0);
+    assert_eq!(
+        p.scenario.drive.speed(0.0),
+        Some(20.0 * std::f64::consts::TAU / 60.0)
+    );
+    // contact.mu under the switch law sets mu_s = mu_k.
+    let s = sc("[sweep]\ncontact.mu = [0.7]\n");
+    let g = drillsim::sweep::grid::expand(&s).unwrap();
+    assert_eq!(
+        g.points[0].scenario.law.friction,
+        drillsim::contact::FrictionLaw::Switch {
+            mu_s: 0.7,
+            mu_k: 0.7
+        }
+    );
+}
