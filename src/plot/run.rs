@@ -202,6 +202,7 @@ pub fn spectra(dir: &Path, sc: &Scenario, samples: &[Sample]) -> std::io::Result
         ch.configure_mesh()
             .x_desc("frequency [Hz]")
             .y_desc("amplitude [mm]")
+            .y_label_formatter(&|y: &f64| format!("{y:.0e}"))
             .label_style((FAMILY, 12))
             .draw()
             .map_err(io_err)?;
