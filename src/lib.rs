@@ -1,8 +1,10 @@
 //! drillsim: drill-string dynamics.
+pub mod analysis;
 pub mod bench;
 pub mod contact;
 pub mod eigen;
 pub mod params;
+pub mod plot;
 pub mod rapier;
 pub mod record;
 pub mod reduce;
@@ -11,3 +13,4 @@ pub mod rom;
 pub mod run;
 pub mod scenario;
 pub mod sink;
+pub mod sweep;

@@ -244,13 +244,19 @@ fn every_shipped_scenario_runs() {
         } else {
             path
         };
-        let out = drillsim()
-            .arg("run")
-            .arg(&path)
-            .arg("--out")
-            .arg(out_root.join(path.file_stem().unwrap()))
-            .output()
-            .unwrap();
+        // A sweep file is checked (every grid point is validated); its grid
+        // is too long to run here (tests/exact3_grid.rs runs a subset).
+        let out = if text.contains("\n[sweep]") {
+            drillsim().arg("check").arg(&path).output().unwrap()
+        } else {
+            drillsim()
+                .arg("run")
+                .arg(&path)
+                .arg("--out")
+                .arg(out_root.join(path.file_stem().unwrap()))
+                .output()
+                .unwrap()
+        };
         assert!(
             out.status.success(),
             "{}: {}",
