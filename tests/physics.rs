@@ -321,3 +321,32 @@ fn runs_are_deterministic() {
         assert_eq!(x.values().map(f64::to_bits), y.values().map(f64::to_bits));
     }
 }
+
+/// A rotor that starts on the contact boundary, whirling backward fast
+/// enough that the centrifugal force holds it on the wall, must make contact:
+/// a guard that starts at zero and stays there after the first step is a
+/// mode change at the start, not a guard to wait for.
+#[test]
+fn a_rotor_starting_on_the_wall_boundary_makes_contact() {
+    let delta = (0.191 - 0.152) / 2.0;
+    let omega = drillsim::scenario::rpm(73.8);
+    let w = -omega * 0.152 / (0.191 - 0.152);
+    for rho in [delta, delta * (1.0 + 1e-15), delta * (1.0 - 1e-15)] {
+        let text = format!(
+            "schema = 1\nmodel = \"rom.exact3\"\nduration = 1.0\n[rig]\ntable = \"table-3.3\"\nm_b = 0.028\nk_r = 34.0\nk_t = 34.0\nrho0 = 0.0\n\
+             [contact]\nmu_s = 1.08\nmu_k = 0.9\ndamping = 40.0\n[drive]\nspeed_rpm = 73.8\n\
+             [initial]\nrho = {rho:?}\nphi_dot = {:?}\nalpha_dot = {omega:?}\n[output]\ntransient = 0.5\n",
+            w - omega
+        );
+        let sc = drillsim::scenario::parse(&text, "boundary.toml", "boundary").unwrap();
+        let mut m = Memory::default();
+        drillsim::run::run_into(&sc, &mut m).unwrap();
+        let contact = m
+            .samples
+            .iter()
+            .filter(|s| s.state != ContactState::Free)
+            .count() as f64
+            / m.samples.len() as f64;
+        assert!(contact > 0.8, "rho0 = {rho:e}: contact fraction {contact}");
+    }
+}

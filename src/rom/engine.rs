@@ -366,7 +366,13 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
             return Mode::PerEvaluation;
         }
         let g = self.model.contact_geometry(&y.q, &y.v);
-        if g.rho <= self.clearance {
+        let k = self.model.kinematics(&y.q, &y.v);
+        if g.rho <= self.clearance
+            || self
+                .law
+                .normal_force_unclamped(g.rho - self.clearance, k.rho_dot)
+                <= 0.0
+        {
             return Mode::Free;
         }
         self.contact_mode(t, y, g.slip)
@@ -408,7 +414,19 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
             })
         };
         match mode {
-            Mode::Free => gs.push(GuardKind::Onset, self.clearance - self.model.rho(&y.q)),
+            // Free while short of the wall, or (with contact damping) inside
+            // it but receding faster than the damper lets the force turn
+            // positive: max(delta - rho, -F_n,unclamped / K_p).
+            Mode::Free => {
+                let gap = if self.law.c_p > 0.0 {
+                    let k = self.model.kinematics(&y.q, &y.v);
+                    let g = self.clearance - k.rho;
+                    g.max(g - self.law.c_p / self.law.k_p * k.rho_dot)
+                } else {
+                    self.clearance - self.model.rho(&y.q)
+                };
+                gs.push(GuardKind::Onset, gap)
+            }
             Mode::PerEvaluation => {}
             Mode::Contact => gs.push(GuardKind::Separation, eval().f_n),
             Mode::Slip(s) => {
@@ -647,6 +665,11 @@ struct Output<'a, L, const N: usize> {
     last_sample: u64,
     guards: Guards,
     armed: [bool; 3],
+    /// Guards that were at or below zero at the last (re)start: if one is
+    /// still there after the first step, the state violates the mode (a
+    /// grazing contact, an initial state on the boundary) and the mode
+    /// changes at the restart time.
+    pending: [bool; 3],
     unwrap: WhirlUnwrap,
     stats: RunStats,
     last_good: (f64, Phase<N>),
@@ -709,6 +732,7 @@ impl<L: Lagrangian<N>, const N: usize> Output<'_, L, N> {
         self.guards = self.guards_at(t, y);
         for i in 0..self.guards.n {
             self.armed[i] = self.guards.value[i] > 0.0;
+            self.pending[i] = !self.armed[i];
         }
     }
 
@@ -790,6 +814,13 @@ impl<L: Lagrangian<N>, const N: usize> Solout<f64, Phase<N>> for Output<'_, L, N
         let mode = self.mode.get();
         let new = self.guards_at(t_curr, y_curr);
         let mut event: Option<(f64, usize)> = None;
+        for i in 0..new.n {
+            if self.pending[i] && new.value[i] <= 0.0 && event.is_none() {
+                // Still violated after the first step: change mode at its start.
+                event = Some((t_prev, i));
+            }
+        }
+        self.pending = [false; 3];
         for i in 0..new.n {
             if self.armed[i] && new.value[i] <= 0.0 {
                 let te = if self.locate {
@@ -900,6 +931,7 @@ pub fn simulate<L: Lagrangian<N>, const N: usize>(
         last_sample,
         guards: Guards::default(),
         armed: [false; 3],
+        pending: [false; 3],
         unwrap: WhirlUnwrap::default(),
         stats: RunStats::default(),
         last_good: (0.0, y0),
