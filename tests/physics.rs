@@ -350,3 +350,47 @@ fn a_rotor_starting_on_the_wall_boundary_makes_contact() {
         assert!(contact > 0.8, "rho0 = {rho:e}: contact fraction {contact}");
     }
 }
+
+/// The exact models run every reduced-order scenario in place of the
+/// dissertation's (issue 7): speed-driven ones on rom.exact3, the others on
+/// rom.exact4.
+#[test]
+fn exact_models_run_every_rom_scenario() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let mut n = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        let text = std::fs::read_to_string(&path).unwrap();
+        if path.extension().is_none_or(|x| x != "toml")
+            || !text.contains("model = \"rom.")
+            || text.contains("\n[sweep]")
+        {
+            continue;
+        }
+        let speed = text.contains("speed_rpm") || text.contains("ramp =");
+        let model = if speed { "rom.exact3" } else { "rom.exact4" };
+        let swapped: String = text
+            .lines()
+            .map(|l| {
+                if l.starts_with("model =") {
+                    format!("model = \"{model}\"")
+                } else {
+                    l.to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n");
+        let sc = parse(&swapped, &path.display().to_string(), "swapped")
+            .unwrap_or_else(|e| panic!("{model} refuses {}: {e}", path.display()));
+        let mut m = Memory::default();
+        run_into(&sc, &mut m).unwrap();
+        assert_eq!(
+            m.outcome,
+            Some(Outcome::Completed),
+            "{} on {model}",
+            path.display()
+        );
+        n += 1;
+    }
+    assert!(n >= 15, "{n}");
+}
