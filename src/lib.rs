@@ -14,3 +14,4 @@ pub mod run;
 pub mod scenario;
 pub mod sink;
 pub mod sweep;
+pub mod validate;

@@ -99,6 +99,20 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         out: Option<PathBuf>,
     },
+    /// Run the validation suite: checks against theory, ROM against the rig,
+    /// the rig against the experiments. Prints a table, writes
+    /// validation.md and validation.json; exit code 1 if a check fails.
+    Validate {
+        /// Suite: all, theory, cross, experiments.
+        #[arg(default_value = "all", value_parser = ["all", "theory", "cross", "experiments"])]
+        suite: String,
+        /// Output folder.
+        #[arg(long, value_name = "DIR", default_value = "out/validation")]
+        out: PathBuf,
+        /// Only the fast subset (the one `cargo test --release` runs).
+        #[arg(long)]
+        fast: bool,
+    },
     /// Identify a reduced-order model of a URDF rig from static tests on the
     /// multibody model, print its parameters beside beam theory, and write a
     /// ROM scenario that uses them.
@@ -391,6 +405,49 @@ fn main() -> ExitCode {
                         ExitCode::from(1)
                     }
                 },
+            }
+        }
+        Command::Validate { suite, out, fast } => {
+            if let Err(e) = std::fs::create_dir_all(&out) {
+                eprintln!("error: cannot create {}: {e}", out.display());
+                return ExitCode::from(2);
+            }
+            let start = std::time::Instant::now();
+            let checks = drillsim::validate::run(&suite, fast, &mut |msg| {
+                eprintln!("[{:>6.1} s] {msg}", start.elapsed().as_secs_f64())
+            });
+            let command = format!(
+                "drillsim validate {suite}{}",
+                if fast { " --fast" } else { "" }
+            );
+            let md = drillsim::validate::markdown(&checks, &command);
+            let json = serde_json::to_vec_pretty(&checks).unwrap_or_default();
+            for (name, bytes) in [
+                ("validation.md", md.as_bytes()),
+                ("validation.json", &json[..]),
+            ] {
+                if let Err(e) = drillsim::sink::write_atomic(&out.join(name), bytes) {
+                    eprintln!("error: writing {}: {e}", out.join(name).display());
+                    return ExitCode::from(1);
+                }
+            }
+            for c in &checks {
+                println!(
+                    "{:<12} {:<44} {:>14.6} {:>14.6}  {:?}",
+                    c.suite, c.name, c.measured, c.reference, c.verdict
+                );
+            }
+            let (p, m, f) = drillsim::validate::counts(&checks);
+            println!(
+                "{} checks: {p} pass, {m} marginal, {f} fail ({:.0} s); report in {}",
+                checks.len(),
+                start.elapsed().as_secs_f64(),
+                out.join("validation.md").display()
+            );
+            if f > 0 {
+                ExitCode::from(1)
+            } else {
+                ExitCode::SUCCESS
             }
         }
         Command::Reduce {

@@ -108,14 +108,14 @@ pub fn static_torsional_stiffness(chain: &Chain) -> f64 {
     tq / (sim.sample().alpha - a0)
 }
 
-/// First lateral natural frequency with the top disc held, gravity on: a
-/// free swing of the undamped rig from a 5 mm deflection, its period from
-/// the zero crossings over about three periods \[rad/s\].
-pub fn lateral_frequency(chain: &Chain) -> f64 {
+/// First lateral natural frequency with the top disc held: a free swing of
+/// the undamped rig from a 5 mm deflection, its period from the zero
+/// crossings over about three periods \[rad/s\].
+pub fn lateral_frequency(chain: &Chain, gravity: bool) -> f64 {
     let dt = 2e-4;
     let settings = RapierSettings {
         dt,
-        gravity: true,
+        gravity,
         ..RapierSettings::default()
     };
     let mut sim = RigSim::new(
@@ -159,6 +159,50 @@ pub fn lateral_frequency(chain: &Chain) -> f64 {
     std::f64::consts::TAU / period
 }
 
+/// First torsional natural frequency with the top disc held: a free
+/// torsional vibration from a static twist \[rad/s\].
+pub fn torsional_frequency(chain: &Chain) -> f64 {
+    let dt = 1e-4;
+    let settings = RapierSettings {
+        dt,
+        ..RapierSettings::default()
+    };
+    let mut sim = RigSim::new(
+        chain,
+        frictionless(chain),
+        Drive::constant_speed(0.0),
+        settings,
+    );
+    sim.add_rotor_torque(Vector::new(0.0, 0.0, 0.02));
+    let mut crossings = Vec::new();
+    let mut last = 0.0;
+    let mut mean = 0.0;
+    let n = (0.6 / dt) as usize;
+    let mut series = Vec::with_capacity(n);
+    for k in 0..n {
+        if k == 1 {
+            sim.clear_rotor_loads();
+        }
+        sim.step();
+        series.push((sim.t, sim.sample().alpha));
+    }
+    for (_, a) in &series {
+        mean += a / n as f64;
+    }
+    for (i, (t, a)) in series.iter().enumerate() {
+        let x = a - mean;
+        if i > 0 && last < 0.0 && x >= 0.0 {
+            crossings.push(t - dt * x / (x - last));
+        }
+        last = x;
+    }
+    if crossings.len() < 2 {
+        return f64::NAN;
+    }
+    let period = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+    std::f64::consts::TAU / period
+}
+
 /// Identifies the ROM parameters of a chain.
 ///
 /// The ROM has one lateral mode, so its lateral mass is the rig's modal
@@ -172,7 +216,7 @@ pub fn identify(chain: &Chain) -> Identified {
     params.k_r = k;
     params.k_t = k;
     params.k_tor = static_torsional_stiffness(chain);
-    let omega = lateral_frequency(chain);
+    let omega = lateral_frequency(chain, true);
     if omega.is_finite() {
         params.m = k / (omega * omega) - params.m_b;
     }

@@ -1,0 +1,237 @@
+//! The exact reduced-order model, with parameters identified from the rig,
+//! against the rig.
+
+use super::{Check, Tolerance};
+use crate::contact::{ContactLaw, ContactState, FrictionLaw};
+use crate::rapier::{RapierSettings, RigSim};
+use crate::record::{Memory, Sample};
+use crate::reduce::Identified;
+use crate::rig::chain::Chain;
+use crate::rom::engine::Drive;
+
+const SUITE: &str = "cross";
+
+/// What a window of samples says about a whirl.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WhirlMetrics {
+    /// Whirl angle over spin angle travelled.
+    pub over_spin: f64,
+    /// Whirl angle over drive angle travelled.
+    pub over_drive: f64,
+    /// Mean normal force \[N\].
+    pub normal_force: f64,
+    /// Fraction of the samples in contact.
+    pub contact: f64,
+}
+
+/// Whirl over spin, whirl over drive, mean normal force and contact fraction
+/// over a window of samples.
+pub fn whirl_metrics(s: &[Sample]) -> WhirlMetrics {
+    let (a, b) = (s.first().expect("samples"), s.last().expect("samples"));
+    let ratio = (b.whirl - a.whirl) / (b.alpha - a.alpha);
+    let drive = (b.whirl - a.whirl) / (b.theta - a.theta);
+    let f_n = s.iter().map(|x| x.f_n).sum::<f64>() / s.len() as f64;
+    let contact =
+        s.iter().filter(|x| x.state != ContactState::Free).count() as f64 / s.len() as f64;
+    WhirlMetrics {
+        over_spin: ratio,
+        over_drive: drive,
+        normal_force: f_n,
+        contact,
+    }
+}
+
+/// Runs the rig from its rest state (optionally displaced and moving) and
+/// samples every 5 ms.
+fn run_rig(
+    chain: &Chain,
+    law: ContactLaw,
+    omega: f64,
+    duration: f64,
+    start: impl FnOnce(&mut RigSim),
+) -> Vec<Sample> {
+    let mut sim = RigSim::new(
+        chain,
+        law,
+        Drive::constant_speed(omega),
+        RapierSettings::default(),
+    );
+    start(&mut sim);
+    let every = (0.005 / sim.settings.dt).round() as usize;
+    let mut out = vec![sim.sample()];
+    for k in 0..((duration / sim.settings.dt) as usize) {
+        sim.step();
+        if k % every == every - 1 {
+            out.push(sim.sample());
+        }
+    }
+    out
+}
+
+fn run_rom(text: &str) -> Vec<Sample> {
+    let sc = crate::scenario::parse(text, "<identified rom>", "rom").expect("a valid ROM scenario");
+    let mut m = Memory::default();
+    crate::run::run_into(&sc, &mut m).expect("memory sink");
+    m.samples
+}
+
+/// The identified ROM's scenario at `rpm`, with the friction and contact
+/// damping given, for `duration`, starting from `initial` (a TOML table body).
+fn rom_text(
+    id: &Identified,
+    rpm: f64,
+    mu: (f64, f64),
+    c_p: f64,
+    duration: f64,
+    initial: &str,
+) -> String {
+    let base = crate::reduce::rom_scenario(id, "lab rig", "rom.exact3", rpm, "rubber-rubber")
+        .replace("duration = 60.0", &format!("duration = {duration:?}"))
+        .replace(
+            "pair = \"rubber-rubber\"",
+            &format!("mu_s = {:?}\nmu_k = {:?}\ndamping = {c_p:?}", mu.0, mu.1),
+        );
+    let head = base.split("[initial]").next().unwrap_or("").to_string();
+    format!("{head}[initial]\n{initial}\n[output]\nsample_rate = 200.0\ntransient = 0.5\n[integrator]\nrtol = 1e-10\natol = 1e-12\n")
+}
+
+/// Normalized RMS difference of two series sampled at the same times.
+pub fn nrms(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let d: f64 = (0..n).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>() / n as f64;
+    let r: f64 = (0..n).map(|i| b[i].powi(2)).sum::<f64>() / n as f64;
+    (d / r).sqrt()
+}
+
+/// The backward-whirl comparison: both engines started rolling backward on
+/// the wall at `rpm` with rubber-rubber friction and a little contact damping.
+/// Returns (rig, ROM).
+pub fn backward_whirl(
+    chain: &Chain,
+    id: &Identified,
+    rpm: f64,
+    duration: f64,
+) -> (WhirlMetrics, WhirlMetrics) {
+    let omega = crate::scenario::rpm(rpm);
+    let d = 2.0 * chain.rotor.radius;
+    let dd = 2.0 * chain.shell.inner_radius;
+    let w_whirl = -omega * d / (dd - d);
+    // Just inside the clearance: the centrifugal force takes it to the wall.
+    let rho = 0.5 * (dd - d) - 1e-4;
+    let (mu_s, mu_k) = (1.08, 0.9);
+    // Contact damping (zeta about 0.05 on the rotor) in both, so that the
+    // first impact's bounce dies out: undamped, the ROM bounces on its contact
+    // spring for good, while the rig loses a little to its rod.
+    let c_p = 40.0;
+    let law = ContactLaw {
+        k_p: chain.shell.stiffness,
+        c_p,
+        friction: FrictionLaw::Switch { mu_s, mu_k },
+    };
+    let rig = run_rig(chain, law, omega, duration, |sim| {
+        sim.displace_rotor(rho, 0.0);
+        sim.give_rotor_velocity(0.0, w_whirl * rho);
+    });
+    let rom = run_rom(&rom_text(
+        id,
+        rpm,
+        (mu_s, mu_k),
+        c_p,
+        duration,
+        &format!(
+            "rho = {rho:?}\nphi_dot = {:?}\nalpha_dot = {omega:?}",
+            w_whirl - omega
+        ),
+    ));
+    let third = |s: &[Sample]| s.len() / 3;
+    (
+        whirl_metrics(&rig[third(&rig)..]),
+        whirl_metrics(&rom[third(&rom)..]),
+    )
+}
+
+/// The cross checks.
+pub fn checks(fast: bool, progress: &mut dyn FnMut(&str)) -> Vec<Check> {
+    let mut out = Vec::new();
+    let chain = crate::rig::urdf::chain_of(&crate::rig::Rig::lab());
+    progress("cross: identifying the ROM from the rig (static tests)");
+    let id = crate::reduce::identify(&chain);
+    progress("cross: sustained backward whirl, rig and rom.exact3");
+    let (rig, rom) = backward_whirl(&chain, &id, 73.8, if fast { 2.0 } else { 3.0 });
+    out.push(Check::new(
+        SUITE,
+        "backward-whirl-ratio",
+        "whirl / spin in sustained backward whirl, ROM over rig",
+        rom.over_spin / rig.over_spin,
+        1.0,
+        "the rig's whirl/spin (rolling, rubber-rubber, 73.8 rpm)",
+        Tolerance::Relative { value: 0.05 },
+        "issue 7: 5 %; both roll, so the ratio is near-kinematic",
+    ));
+    out.push(Check::new(
+        SUITE,
+        "backward-whirl-normal-force",
+        "mean normal force in sustained backward whirl, ROM over rig",
+        rom.normal_force / rig.normal_force,
+        1.0,
+        format!("the rig's mean normal force {:.3} N (ROM {:.3} N)", rig.normal_force, rom.normal_force),
+        Tolerance::Relative { value: 0.05 },
+        "issue 7: 5 %; the ROM has no disc tilt (the rig touches with the rim's edge, and the disc's gyroscopic moment in a -30 rad/s whirl) and one lateral mode",
+    ));
+    out.push(Check::new(
+        SUITE,
+        "backward-whirl-contact",
+        "contact fraction of the ROM in the rig's sustained backward whirl",
+        rom.contact.min(rig.contact),
+        0.99,
+        "both engines stay on the wall",
+        Tolerance::AtLeast,
+        "sustained rolling contact",
+    ));
+    if !fast {
+        progress("cross: no contact, 20 s at 40 rpm from rest, rig and rom.exact3");
+        let omega = crate::scenario::rpm(40.0);
+        let law = ContactLaw {
+            k_p: chain.shell.stiffness,
+            c_p: 0.0,
+            friction: FrictionLaw::Switch {
+                mu_s: 0.36,
+                mu_k: 0.3,
+            },
+        };
+        let rig = run_rig(&chain, law, omega, 20.0, |_| {});
+        let rom = run_rom(&rom_text(
+            &id,
+            40.0,
+            (0.36, 0.3),
+            0.0,
+            20.0,
+            "rho = 1e-9\nalpha_dot = 0.0",
+        ));
+        let n = rig.len().min(rom.len());
+        let pick = |s: &[Sample], f: fn(&Sample) -> f64| s[..n].iter().map(f).collect::<Vec<_>>();
+        let e_rho = nrms(&pick(&rom, |s| s.rho), &pick(&rig, |s| s.rho));
+        let e_tw = nrms(&pick(&rom, |s| s.twist()), &pick(&rig, |s| s.twist()));
+        out.push(Check::new(
+            SUITE,
+            "no-contact-rho-nrms",
+            "NRMS difference of rho(t) over 20 s, 40 rpm from rest",
+            e_rho,
+            0.1,
+            "the rig's rho(t)",
+            Tolerance::AtMost,
+            "the ROM's lateral mode is identified from the rig's (same stiffness and frequency within 0.3 %); the undamped starting transient of both beats against the synchronous response, so a frequency error of e drifts the phase by e omega t (0.13 rad over 20 s at 0.1 %)",
+        ));
+        out.push(Check::new(
+            SUITE,
+            "no-contact-twist-nrms",
+            "NRMS difference of the twist alpha - theta over 20 s, 40 rpm from rest",
+            e_tw,
+            0.1,
+            "the rig's twist",
+            Tolerance::AtMost,
+            "the drive's start excites the torsion mode (50 rad/s) in both; the rig's backward Euler damps it (zeta = omega dt / 2 = 0.25 %, 92 % of its energy gone in 20 s), the undamped ROM keeps it",
+        ));
+    }
+    out
+}

@@ -1,0 +1,234 @@
+//! `drillsim validate`: named checks of the engines against theory, against
+//! each other and against the experiments, with a tolerance set from the
+//! physics and written next to each check.
+//!
+//! A [`Check`] holds what was measured, the reference it is held against,
+//! the tolerance and why that tolerance, and the verdict. Suites:
+//!
+//! - [`theory`]: the Jeffcott unbalance response (amplitude and phase) on
+//!   both engines, natural frequencies, the equilibrium of eq. 3.53, the
+//!   rolling backward-whirl ratio;
+//! - [`cross`]: the exact ROM (parameters identified from the rig) against
+//!   the rig, without contact and in sustained backward whirl;
+//! - [`experiments`]: the rig against the observations of Ch. 2 and Fig. 4.1.
+//!
+//! `fast` runs the subset that `cargo test --release` uses (the cheap ROM
+//! checks and the short rig runs); the full suite is the documented command,
+//! its last output in `docs/validation.md`.
+
+pub mod cross;
+pub mod experiments;
+pub mod theory;
+
+use serde::Serialize;
+use std::fmt::Write as _;
+
+/// How a measured value is held against its reference.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum Tolerance {
+    /// |measured / reference - 1| <= value.
+    Relative {
+        /// The bound.
+        value: f64,
+    },
+    /// |measured - reference| <= value.
+    Absolute {
+        /// The bound.
+        value: f64,
+    },
+    /// measured <= reference (an upper bound).
+    AtMost,
+    /// measured >= reference (a lower bound).
+    AtLeast,
+}
+
+/// The outcome of a check.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Verdict {
+    /// Within the tolerance.
+    Pass,
+    /// Within twice the tolerance (reported, does not fail the suite).
+    Marginal,
+    /// Outside.
+    Fail,
+}
+
+/// One named check.
+#[derive(Debug, Clone, Serialize)]
+pub struct Check {
+    /// Suite.
+    pub suite: &'static str,
+    /// Name (unique within the suite).
+    pub name: String,
+    /// What is measured, with its unit.
+    pub metric: String,
+    /// The measured value.
+    pub measured: f64,
+    /// The reference value.
+    pub reference: f64,
+    /// Where the reference comes from.
+    pub source: String,
+    /// The tolerance.
+    pub tolerance: Tolerance,
+    /// Why this tolerance (the physics or numerics that bound the error).
+    pub reason: String,
+    /// The verdict.
+    pub verdict: Verdict,
+}
+
+impl Check {
+    /// A check with its verdict computed.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        suite: &'static str,
+        name: impl Into<String>,
+        metric: impl Into<String>,
+        measured: f64,
+        reference: f64,
+        source: impl Into<String>,
+        tolerance: Tolerance,
+        reason: impl Into<String>,
+    ) -> Self {
+        let verdict = verdict(measured, reference, tolerance);
+        Self {
+            suite,
+            name: name.into(),
+            metric: metric.into(),
+            measured,
+            reference,
+            source: source.into(),
+            tolerance,
+            reason: reason.into(),
+            verdict,
+        }
+    }
+}
+
+/// The verdict of a measured value against its reference.
+pub fn verdict(measured: f64, reference: f64, tol: Tolerance) -> Verdict {
+    if !measured.is_finite() {
+        return Verdict::Fail;
+    }
+    let (err, bound) = match tol {
+        Tolerance::Relative { value } => ((measured / reference - 1.0).abs(), value),
+        Tolerance::Absolute { value } => ((measured - reference).abs(), value),
+        Tolerance::AtMost => {
+            return if measured <= reference {
+                Verdict::Pass
+            } else {
+                Verdict::Fail
+            }
+        }
+        Tolerance::AtLeast => {
+            return if measured >= reference {
+                Verdict::Pass
+            } else {
+                Verdict::Fail
+            }
+        }
+    };
+    if err <= bound {
+        Verdict::Pass
+    } else if err <= 2.0 * bound {
+        Verdict::Marginal
+    } else {
+        Verdict::Fail
+    }
+}
+
+/// The suites by name.
+pub const SUITES: [&str; 3] = ["theory", "cross", "experiments"];
+
+/// Runs a suite (`all`, or one of [`SUITES`]); `fast` keeps the cheap checks.
+/// Progress goes to `progress` (one line per check group).
+pub fn run(suite: &str, fast: bool, progress: &mut dyn FnMut(&str)) -> Vec<Check> {
+    let mut out = Vec::new();
+    let all = suite == "all";
+    if all || suite == "theory" {
+        out.extend(theory::checks(fast, progress));
+    }
+    if all || suite == "cross" {
+        out.extend(cross::checks(fast, progress));
+    }
+    if all || suite == "experiments" {
+        out.extend(experiments::checks(fast, progress));
+    }
+    out
+}
+
+fn tol_text(t: Tolerance) -> String {
+    match t {
+        Tolerance::Relative { value } => format!("±{:.3} %", value * 100.0),
+        Tolerance::Absolute { value } => format!("±{value:.4}"),
+        Tolerance::AtMost => "≤ reference".into(),
+        Tolerance::AtLeast => "≥ reference".into(),
+    }
+}
+
+/// The report as Markdown: a table, then the reasons.
+pub fn markdown(checks: &[Check], command: &str) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "# drillsim validation\n");
+    let _ = writeln!(
+        s,
+        "Command: `{command}` (drillsim {}).\n",
+        env!("CARGO_PKG_VERSION")
+    );
+    let (p, m, f) = counts(checks);
+    let _ = writeln!(
+        s,
+        "{} checks: {p} pass, {m} marginal, {f} fail.\n",
+        checks.len()
+    );
+    let _ = writeln!(
+        s,
+        "| suite | check | metric | measured | reference | tolerance | verdict |\n|---|---|---|---|---|---|---|"
+    );
+    for c in checks {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {:.6} | {:.6} | {} | **{:?}** |",
+            c.suite,
+            c.name,
+            c.metric,
+            c.measured,
+            c.reference,
+            tol_text(c.tolerance),
+            c.verdict
+        );
+    }
+    let _ = writeln!(s, "\n## Sources and tolerances\n");
+    for c in checks {
+        let _ = writeln!(
+            s,
+            "- **{}/{}** ({:?}): reference: {}. Tolerance: {}",
+            c.suite, c.name, c.verdict, c.source, c.reason
+        );
+    }
+    s
+}
+
+/// (pass, marginal, fail) counts.
+pub fn counts(checks: &[Check]) -> (usize, usize, usize) {
+    let n = |v| checks.iter().filter(|c| c.verdict == v).count();
+    (n(Verdict::Pass), n(Verdict::Marginal), n(Verdict::Fail))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn verdicts_follow_the_tolerance() {
+        let r = Tolerance::Relative { value: 0.01 };
+        assert_eq!(verdict(1.005, 1.0, r), Verdict::Pass);
+        assert_eq!(verdict(1.015, 1.0, r), Verdict::Marginal);
+        assert_eq!(verdict(1.03, 1.0, r), Verdict::Fail);
+        assert_eq!(verdict(f64::NAN, 1.0, r), Verdict::Fail);
+        assert_eq!(verdict(0.5, 1.0, Tolerance::AtMost), Verdict::Pass);
+        assert_eq!(verdict(1.5, 1.0, Tolerance::AtMost), Verdict::Fail);
+        assert_eq!(verdict(0.5, 1.0, Tolerance::AtLeast), Verdict::Fail);
+    }
+}
