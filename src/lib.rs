@@ -4,6 +4,7 @@ pub mod contact;
 pub mod eigen;
 pub mod params;
 pub mod record;
+pub mod rig;
 pub mod rom;
 pub mod run;
 pub mod scenario;

@@ -23,12 +23,15 @@
 //! [output]
 //! sample_rate = 200.0          # Hz
 //! transient = 10.0             # s ignored by the summary statistics
+//! rerun = "save"               # record by default: off | save | save=FILE | spawn | connect | connect=URL
+//! frame_rate = 60.0            # 3-D frames per simulated second in a recording
 //! ```
 
 use crate::contact::{friction_pair, ContactLaw, FrictionLaw, FRICTION_PAIRS};
 use crate::params::{table, RomParams, TABLES};
 use crate::rom::engine::{Drive, Integrator, Method};
 use crate::rom::PolarState;
+use crate::sink::rerun::target::RerunTarget;
 use serde::Deserialize;
 use std::fmt;
 use std::path::Path;
@@ -142,6 +145,11 @@ pub struct Scenario {
     pub sample_rate: f64,
     /// Start of the statistics window \[s\].
     pub transient: f64,
+    /// The recording this scenario asks for by default (`[output] rerun`;
+    /// `None` when not set); a file name is relative to the run's folder.
+    pub rerun: Option<RerunTarget>,
+    /// 3-D frames per simulated second in a recording (`[output] frame_rate`).
+    pub frame_rate: f64,
 }
 
 impl Scenario {
@@ -260,6 +268,8 @@ struct RawIntegrator {
 struct RawOutput {
     sample_rate: Option<f64>,
     transient: Option<f64>,
+    rerun: Option<String>,
+    frame_rate: Option<f64>,
 }
 
 /// Revolutions per minute to rad/s.
@@ -852,6 +862,18 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
             format!("must be shorter than the duration ({duration} s)"),
         ));
     }
+    let rerun = match &o.rerun {
+        None => None,
+        Some(v) => Some(
+            v.parse::<RerunTarget>()
+                .map_err(|rule| c.err("output.rerun", format!("\"{v}\""), rule))?,
+        ),
+    };
+    let frame_rate = c.positive(
+        "output.frame_rate",
+        o.frame_rate
+            .unwrap_or(crate::sink::rerun::DEFAULT_FRAME_RATE),
+    )?;
     Ok(Scenario {
         source: file.to_string(),
         text: text.to_string(),
@@ -865,5 +887,7 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
         duration,
         sample_rate,
         transient,
+        rerun,
+        frame_rate,
     })
 }

@@ -1,10 +1,11 @@
-//! Sinks that consume the record: CSV samples and the JSON summary.
+//! Sinks that consume the record: CSV samples, the JSON summary and Rerun recordings.
 //!
 //! Files are written to a temporary name beside the target and renamed when
 //! complete, so no output is ever left half written; a sink dropped before
 //! `finish` (an error, a panic) removes its temporary file.
 
 pub mod csv;
+pub mod rerun;
 pub mod summary;
 
 use std::fs::File;

@@ -1,0 +1,814 @@
+//! Rerun recordings: a [`Recording`] (one `.rrd` file or viewer stream, one or
+//! several runs) and the [`RerunSink`] that logs one run into it as the run goes.
+//!
+//! Entity paths, under `NAME/` per run in a comparison:
+//!
+//! - `rig/`: `shell` (static), `top_disc`, `rod` (one cylinder per segment),
+//!   `bottom_disc`, `imbalance`, `contact` (point) and `contact_force` (arrow)
+//!   while in contact, coloured by state (stick blue, slip orange); a
+//!   transform per logged frame, at the frame rate (default 60 per simulated
+//!   second) whatever the sample rate. Reduced-order runs are drawn with a
+//!   straight rod ([`crate::rig`]); engines that send [`RigGeometry`] and
+//!   [`RigFrame`]s are drawn as they send them.
+//! - `orbit/`: `clearance` circle (static), `disc` (the disc centre, one row
+//!   per sample), `path/NNNN` (the path as line pieces), `poincare` (the disc
+//!   centre once per drive revolution, `theta` crossing a multiple of 2 pi);
+//!   drawn as seen from above: logged as `(x, -y)` because 2-D views point y down.
+//! - `plots/`: one scalar series per sample of each of [`blueprint::PLOTS`]
+//!   (`forces` has two: F_n and F_t; `friction_ratio` has rows in contact
+//!   only), and `contact`, the contact state as state changes.
+//! - `docs/scenario`, `docs/summary`: the scenario text and `summary.json`.
+//!
+//! Time series are buffered [`CHUNK_ROWS`] samples at a time and sent with
+//! `send_columns`, so memory stays bounded; the file sink writes chunks as
+//! they come. One timeline: `sim_time` (seconds); `log_time` and `log_tick`
+//! are turned off.
+
+pub mod blueprint;
+pub mod target;
+
+use crate::contact::ContactState;
+use crate::record::{Outcome, RigFrame, RigGeometry, Sample, Sink};
+use crate::rig::rom_frame;
+use crate::scenario::Scenario;
+use rerun::{
+    Arrows3D, Color, Cylinders3D, Ellipsoids3D, FillMode, LineStrips2D, Points2D, Points3D,
+    Quaternion, RecordingStream, RecordingStreamBuilder, Scalars, SeriesLines, StateChange,
+    TextDocument, TimeColumn, Transform3D, ViewCoordinates,
+};
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+use target::{check_file, viewer_hint, viewer_listens, Destination, RecordingError};
+
+/// Samples buffered per `send_columns` call.
+pub const CHUNK_ROWS: usize = 1000;
+/// Default 3-D frames per simulated second.
+pub const DEFAULT_FRAME_RATE: f64 = 60.0;
+/// The application id of drillsim's recordings (a viewer keys layouts by it).
+pub const APP_ID: &str = "drillsim";
+
+const TIMELINE: &str = "sim_time";
+const STICK: [u8; 3] = [40, 120, 255];
+const SLIP: [u8; 3] = [255, 130, 30];
+const RUN_COLOURS: [[u8; 3]; 6] = [
+    [31, 119, 180],
+    [214, 39, 40],
+    [44, 160, 44],
+    [148, 103, 189],
+    [255, 127, 14],
+    [23, 190, 207],
+];
+
+fn io_err(e: impl std::fmt::Display) -> std::io::Error {
+    std::io::Error::other(format!("rerun: {e}"))
+}
+
+/// An open recording: a file (written as `FILE.tmp`, renamed by [`Recording::close`])
+/// or a viewer stream.
+pub struct Recording {
+    stream: RecordingStream,
+    file: Option<(PathBuf, PathBuf)>,
+    destination: Destination,
+    roots: Vec<String>,
+    labels: Vec<String>,
+}
+
+/// `name` as one entity-path part: letters, digits, `-`, `_` and `.` kept,
+/// anything else (spaces, `/`) turned into `_`.
+pub fn entity_part(name: &str) -> String {
+    let s: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "-_.".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if s.is_empty() {
+        "_".into()
+    } else {
+        s
+    }
+}
+
+fn tmp_of(path: &Path) -> PathBuf {
+    let mut s = path.as_os_str().to_owned();
+    s.push(".tmp");
+    PathBuf::from(s)
+}
+
+impl Recording {
+    /// Opens a recording for runs labelled `labels` (one run: logged at the
+    /// root; several: under `LABEL/` each). A file destination is checked
+    /// (folder exists and is writable) before anything is written.
+    ///
+    /// If no viewer can be spawned (`rerun` is not on `PATH`) or none listens
+    /// at the connect URL, the recording is saved to `fallback` instead and
+    /// the returned note says so (for stderr).
+    pub fn open(
+        destination: &Destination,
+        fallback: &Path,
+        labels: &[String],
+        name: &str,
+    ) -> Result<(Recording, Option<String>), RecordingError> {
+        let roots: Vec<String> = if labels.len() > 1 {
+            labels
+                .iter()
+                .map(|l| format!("{}/", entity_part(l)))
+                .collect()
+        } else {
+            vec![String::new()]
+        };
+        let builder = || {
+            RecordingStreamBuilder::new(APP_ID)
+                .recording_name(name)
+                .with_blueprint(blueprint::blueprint(&roots, labels))
+        };
+        let rerr = |what: String, e: &dyn std::fmt::Display| RecordingError {
+            what,
+            why: e.to_string(),
+        };
+        let save =
+            |path: &Path| -> Result<(RecordingStream, Option<(PathBuf, PathBuf)>), RecordingError> {
+                check_file(path)?;
+                let tmp = tmp_of(path);
+                let s = builder()
+                    .save(&tmp)
+                    .map_err(|e| rerr(path.display().to_string(), &e))?;
+                Ok((s, Some((tmp, path.to_path_buf()))))
+            };
+        let (stream, file, dest, note) = match destination {
+            Destination::File(p) => {
+                let (s, f) = save(p)?;
+                (s, f, destination.clone(), None)
+            }
+            Destination::Connect(url) => match viewer_listens(url) {
+                Ok(()) => {
+                    let s = builder()
+                        .connect_grpc_opts(url.clone())
+                        .map_err(|e| rerr(url.clone(), &e))?;
+                    (s, None, destination.clone(), None)
+                }
+                Err(why) => {
+                    let (s, f) = save(fallback)?;
+                    let note = format!(
+                        "no Rerun viewer at {url}: {why}; saving the recording to {} instead \
+                         (start a viewer with `rerun` first, or open the file with `rerun {}`)",
+                        fallback.display(),
+                        fallback.display()
+                    );
+                    (s, f, Destination::File(fallback.into()), Some(note))
+                }
+            },
+            Destination::Spawn => {
+                let opts = rerun::SpawnOptions {
+                    wait_for_bind: true,
+                    ..Default::default()
+                };
+                let url = format!("rerun+http://{}/proxy", opts.connect_addr());
+                let why = match builder().spawn_opts(&opts) {
+                    Ok(s) => match viewer_listens(&url) {
+                        Ok(()) => Ok(s),
+                        Err(e) => Err(format!(
+                            "a viewer was started but does not listen at {url} ({e}; no display?)"
+                        )),
+                    },
+                    Err(e) => Err(format!(
+                        "cannot start a Rerun viewer ({}); {}",
+                        e.to_string().lines().next().unwrap_or(""),
+                        viewer_hint()
+                    )),
+                };
+                match why {
+                    Ok(s) => (s, None, destination.clone(), None),
+                    Err(why) => {
+                        let (s, f) = save(fallback)?;
+                        let note = format!(
+                            "{why}; saving the recording to {} instead",
+                            fallback.display()
+                        );
+                        (s, f, Destination::File(fallback.into()), Some(note))
+                    }
+                }
+            }
+        };
+        stream.set_log_time_enabled(false);
+        stream.set_log_tick_enabled(false);
+        Ok((
+            Recording {
+                stream,
+                file,
+                destination: dest,
+                roots,
+                labels: labels.to_vec(),
+            },
+            note,
+        ))
+    }
+
+    /// Where the recording goes (after any fall-back).
+    pub fn destination(&self) -> &Destination {
+        &self.destination
+    }
+
+    /// A sink for run number `index` (its label given to [`Recording::open`]).
+    pub fn sink(&self, index: usize, sc: &Scenario, frame_rate: f64) -> std::io::Result<RerunSink> {
+        let root = self.roots.get(index).cloned().unwrap_or_default();
+        let label = self.labels.get(index).cloned().unwrap_or_default();
+        let colour = (self.roots.len() > 1).then(|| RUN_COLOURS[index % RUN_COLOURS.len()]);
+        RerunSink::new(self.stream.clone(), root, label, colour, sc, frame_rate)
+    }
+
+    /// Flushes everything; a file is completed (footer written) and renamed
+    /// into place. Returns a warning for stderr when a viewer did not take all
+    /// the data (the run's own outputs are unaffected).
+    pub fn close(mut self) -> Result<Option<String>, std::io::Error> {
+        match self.file.take() {
+            Some((tmp, target)) => {
+                self.stream.flush_blocking().map_err(io_err)?;
+                self.stream.finalize_deferred_sinks();
+                std::fs::rename(&tmp, &target)?;
+                Ok(None)
+            }
+            None => Ok(self
+                .stream
+                .flush_with_timeout(Duration::from_secs(10))
+                .err()
+                .map(|e| {
+                    format!(
+                        "the recording did not reach {} completely: {e}",
+                        self.destination
+                    )
+                })),
+        }
+    }
+}
+
+impl Drop for Recording {
+    fn drop(&mut self) {
+        // Not closed (an error on the way): leave no half-written file.
+        if let Some((tmp, _)) = self.file.take() {
+            self.stream.finalize_deferred_sinks();
+            let _ = std::fs::remove_file(tmp);
+        }
+    }
+}
+
+/// A single-valued plot: entity under `plots/` and how to get the value.
+type Series = (&'static str, fn(&Sample) -> f64);
+
+/// The single-valued plots.
+const SERIES: [Series; 12] = [
+    ("rho", |s| s.rho),
+    ("rho_dot", |s| s.rho_dot),
+    ("whirl", |s| s.whirl),
+    ("theta", |s| s.theta),
+    ("alpha", |s| s.alpha),
+    ("twist", |s| s.twist()),
+    ("phi", |s| s.phi),
+    ("state", |s| s.state.code() as f64),
+    ("energy", |s| s.energy),
+    ("drive_torque", |s| s.drive_torque),
+    ("whirl_rate", |s| s.whirl_rate),
+    ("alpha_dot", |s| s.alpha_dot),
+];
+
+/// Buffered time-series rows, sent as columns.
+#[derive(Default)]
+struct Columns {
+    t: Vec<f64>,
+    series: [Vec<f64>; SERIES.len()],
+    forces: Vec<f64>,
+    disc: Vec<[f32; 2]>,
+    ratio_t: Vec<f64>,
+    ratio: Vec<f64>,
+}
+
+/// Buffered 3-D frames, sent as columns.
+#[derive(Default)]
+struct Frames {
+    t: Vec<f64>,
+    top: Vec<([f32; 3], Quaternion)>,
+    bottom: Vec<([f32; 3], Quaternion)>,
+    segments: Vec<usize>,
+    segment_poses: Vec<([f32; 3], Quaternion)>,
+    imbalance: Vec<[f32; 3]>,
+    contacts: Vec<usize>,
+    contact_point: Vec<[f32; 3]>,
+    contact_force: Vec<[f32; 3]>,
+    contact_colour: Vec<Color>,
+    contact_label: Vec<String>,
+}
+
+impl Frames {
+    fn clear(&mut self) {
+        self.t.clear();
+        self.top.clear();
+        self.bottom.clear();
+        self.segments.clear();
+        self.segment_poses.clear();
+        self.imbalance.clear();
+        self.contacts.clear();
+        self.contact_point.clear();
+        self.contact_force.clear();
+        self.contact_colour.clear();
+        self.contact_label.clear();
+    }
+}
+
+fn v3(a: [f64; 3]) -> [f32; 3] {
+    [a[0] as f32, a[1] as f32, a[2] as f32]
+}
+
+fn quat(q: [f64; 4]) -> Quaternion {
+    Quaternion::from_xyzw([q[0] as f32, q[1] as f32, q[2] as f32, q[3] as f32])
+}
+
+fn state_colour(s: ContactState) -> Color {
+    let c = match s {
+        ContactState::Free => [150, 150, 150],
+        ContactState::Stick => STICK,
+        ContactState::Slip => SLIP,
+    };
+    Color::from_rgb(c[0], c[1], c[2])
+}
+
+/// Logs one run into a [`Recording`] (see the module docs for what goes where).
+pub struct RerunSink {
+    rec: RecordingStream,
+    root: String,
+    label: String,
+    colour: Option<[u8; 3]>,
+    params: crate::params::RomParams,
+    geometry: Option<RigGeometry>,
+    engine_frames: bool,
+    frame_period: f64,
+    next_frame: f64,
+    cols: Columns,
+    piece: Vec<[f32; 2]>,
+    piece_start: f64,
+    piece_len: f64,
+    pieces: usize,
+    poincare: Vec<[f32; 2]>,
+    prev: Option<Sample>,
+    state: Option<ContactState>,
+    frames: Frames,
+}
+
+impl RerunSink {
+    fn new(
+        rec: RecordingStream,
+        root: String,
+        label: String,
+        colour: Option<[u8; 3]>,
+        sc: &Scenario,
+        frame_rate: f64,
+    ) -> std::io::Result<Self> {
+        let sink = RerunSink {
+            rec,
+            root,
+            label,
+            colour,
+            params: sc.params,
+            geometry: None,
+            engine_frames: false,
+            frame_period: 1.0 / frame_rate.max(1e-9),
+            next_frame: 0.0,
+            cols: Columns::default(),
+            piece: Vec::new(),
+            piece_start: 0.0,
+            piece_len: (sc.duration / 200.0).max(1.0),
+            pieces: 0,
+            poincare: Vec::new(),
+            prev: None,
+            state: None,
+            frames: Frames::default(),
+        };
+        sink.log_static_run(sc).map_err(io_err)?;
+        Ok(sink)
+    }
+
+    fn path(&self, p: &str) -> String {
+        format!("{}{p}", self.root)
+    }
+
+    fn series_name(&self, n: &str) -> String {
+        if self.label.is_empty() || self.colour.is_none() {
+            n.to_string()
+        } else {
+            format!("{n} ({})", self.label)
+        }
+    }
+
+    fn log_static_run(&self, sc: &Scenario) -> Result<(), Box<dyn std::error::Error>> {
+        let rec = &self.rec;
+        rec.log_static(
+            self.path("docs/scenario"),
+            &TextDocument::from_markdown(format!(
+                "# {} ({})\n\nSource: `{}`, hash `{}`\n\n```toml\n{}\n```\n",
+                sc.name,
+                sc.model.name(),
+                sc.source,
+                sc.hash(),
+                sc.text.trim_end()
+            )),
+        )?;
+        let line = |names: &[String]| {
+            let s = SeriesLines::new().with_names(names.iter().cloned());
+            match self.colour {
+                Some(c) if names.len() == 1 => s.with_colors([Color::from_rgb(c[0], c[1], c[2])]),
+                _ => s,
+            }
+        };
+        for (n, _) in SERIES {
+            rec.log_static(
+                self.path(&format!("plots/{n}")),
+                &line(&[self.series_name(n)]),
+            )?;
+        }
+        rec.log_static(
+            self.path("plots/friction_ratio"),
+            &line(&[self.series_name("F_t/F_n")]),
+        )?;
+        rec.log_static(
+            self.path("plots/forces"),
+            &line(&[self.series_name("F_n"), self.series_name("F_t")]),
+        )?;
+        // Orbit: the clearance circle, as seen from above.
+        let delta = sc.params.clearance();
+        let circle: Vec<[f32; 2]> = (0..=180)
+            .map(|i| {
+                let a = i as f64 * std::f64::consts::TAU / 180.0;
+                [(delta * a.cos()) as f32, -(delta * a.sin()) as f32]
+            })
+            .collect();
+        rec.log_static(
+            self.path("orbit/clearance"),
+            &LineStrips2D::new([circle])
+                .with_colors([Color::from_rgb(120, 120, 120)])
+                .with_radii([(delta * 0.004) as f32])
+                .with_labels([format!("clearance δ = {:.2} mm", delta * 1e3)]),
+        )?;
+        rec.log_static(
+            self.path("orbit/disc"),
+            &Points2D::update_fields()
+                .with_radii([(delta * 0.03) as f32])
+                .with_colors([Color::from_rgb(20, 20, 20)]),
+        )?;
+        rec.log_static(
+            self.path("orbit/poincare"),
+            &Points2D::update_fields()
+                .with_radii([(delta * 0.02) as f32])
+                .with_colors([Color::from_rgb(214, 39, 40)]),
+        )?;
+        Ok(())
+    }
+
+    fn log_geometry(&self, g: &RigGeometry) -> Result<(), Box<dyn std::error::Error>> {
+        let rec = &self.rec;
+        rec.log_static(self.path("rig"), &ViewCoordinates::RIGHT_HAND_Z_UP())?;
+        let r = (g.shell_inner_radius + 0.5 * g.shell_wall) as f32;
+        rec.log_static(
+            self.path("rig/shell"),
+            &Cylinders3D::from_lengths_and_radii([g.shell_length as f32], [r])
+                .with_centers([[0.0, 0.0, g.shell_z as f32]])
+                .with_colors([Color::from_unmultiplied_rgba(140, 140, 160, 90)])
+                .with_fill_mode(FillMode::DenseWireframe),
+        )?;
+        let solid = |c: crate::record::Cylinder, rgb: [u8; 3]| {
+            Cylinders3D::from_lengths_and_radii([c.length as f32], [c.radius as f32])
+                .with_colors([Color::from_rgb(rgb[0], rgb[1], rgb[2])])
+                .with_fill_mode(FillMode::Solid)
+        };
+        rec.log_static(
+            self.path("rig/top_disc"),
+            &solid(g.top_disc, [110, 110, 120]),
+        )?;
+        rec.log_static(
+            self.path("rig/bottom_disc"),
+            &solid(g.bottom_disc, [70, 90, 130]),
+        )?;
+        rec.log_static(
+            self.path("rig/rod"),
+            &Cylinders3D::from_lengths_and_radii(
+                g.segments.iter().map(|c| c.length as f32),
+                g.segments.iter().map(|c| c.radius as f32),
+            )
+            .with_colors([Color::from_rgb(190, 190, 200)])
+            .with_fill_mode(FillMode::Solid),
+        )?;
+        let ri = g.imbalance_radius as f32;
+        rec.log_static(
+            self.path("rig/imbalance"),
+            &Ellipsoids3D::from_half_sizes([[ri, ri, ri]])
+                .with_colors([Color::from_rgb(214, 39, 40)])
+                .with_fill_mode(FillMode::Solid),
+        )?;
+        Ok(())
+    }
+
+    /// Buffers one 3-D frame; frames go out as columns with the time series.
+    fn push_frame(&mut self, f: &RigFrame) {
+        let b = &mut self.frames;
+        b.t.push(f.t);
+        b.top
+            .push((v3(f.top_disc.translation), quat(f.top_disc.rotation)));
+        b.bottom
+            .push((v3(f.bottom_disc.translation), quat(f.bottom_disc.rotation)));
+        b.segments.push(f.segments.len());
+        b.segment_poses.extend(
+            f.segments
+                .iter()
+                .map(|p| (v3(p.translation), quat(p.rotation))),
+        );
+        b.imbalance.push(v3(f.imbalance));
+        match &f.contact {
+            Some(c) => {
+                let mag = (c.force[0].powi(2) + c.force[1].powi(2) + c.force[2].powi(2)).sqrt();
+                // Arrow length 5 cm x ln(1 + |F| / 1 N): readable from mN to kN.
+                let scale = if mag > 0.0 {
+                    0.05 * mag.ln_1p() / mag
+                } else {
+                    0.0
+                };
+                b.contacts.push(1);
+                b.contact_point.push(v3(c.point));
+                b.contact_force.push(v3(c.force.map(|x| x * scale)));
+                b.contact_colour.push(state_colour(c.state));
+                b.contact_label
+                    .push(format!("{} {:.3} N", c.state.as_str(), mag));
+            }
+            None => b.contacts.push(0),
+        }
+    }
+
+    fn flush_frames(&mut self) -> Result<(), Box<dyn std::error::Error>> {
+        let b = std::mem::take(&mut self.frames);
+        if b.t.is_empty() {
+            self.frames = b;
+            return Ok(());
+        }
+        let n = b.t.len();
+        let time = || [TimeColumn::new_duration_secs(TIMELINE, b.t.iter().copied())];
+        let rec = &self.rec;
+        for (path, poses) in [("rig/top_disc", &b.top), ("rig/bottom_disc", &b.bottom)] {
+            rec.send_columns(
+                self.path(path),
+                time(),
+                Transform3D::update_fields()
+                    .with_many_translation(poses.iter().map(|p| p.0))
+                    .with_many_quaternion(poses.iter().map(|p| p.1))
+                    .columns_of_unit_batches()?,
+            )?;
+        }
+        rec.send_columns(
+            self.path("rig/rod"),
+            time(),
+            Cylinders3D::update_fields()
+                .with_centers(b.segment_poses.iter().map(|p| p.0))
+                .with_quaternions(b.segment_poses.iter().map(|p| p.1))
+                .columns(b.segments.iter().copied())?,
+        )?;
+        rec.send_columns(
+            self.path("rig/imbalance"),
+            time(),
+            Ellipsoids3D::update_fields()
+                .with_centers(b.imbalance.iter().copied())
+                .columns(std::iter::repeat_n(1, n))?,
+        )?;
+        // One row per frame, with no instance while out of contact.
+        rec.send_columns(
+            self.path("rig/contact"),
+            time(),
+            Points3D::update_fields()
+                .with_positions(b.contact_point.iter().copied())
+                .with_colors(b.contact_colour.iter().copied())
+                .columns(b.contacts.iter().copied())?,
+        )?;
+        rec.send_columns(
+            self.path("rig/contact_force"),
+            time(),
+            Arrows3D::update_fields()
+                .with_origins(b.contact_point.iter().copied())
+                .with_vectors(b.contact_force.iter().copied())
+                .with_colors(b.contact_colour.iter().copied())
+                .with_labels(b.contact_label.iter().cloned())
+                .columns(b.contacts.iter().copied())?,
+        )?;
+        let mut b = b;
+        b.clear();
+        self.frames = b;
+        Ok(())
+    }
+
+    fn due(&mut self, t: f64) -> bool {
+        if t + 1e-9 < self.next_frame {
+            return false;
+        }
+        self.next_frame = ((t / self.frame_period + 1e-9).floor() + 1.0) * self.frame_period;
+        true
+    }
+
+    fn flush_columns(&mut self) -> Result<(), Box<dyn std::error::Error>> {
+        self.flush_frames()?;
+        let c = std::mem::take(&mut self.cols);
+        if !c.t.is_empty() {
+            let time = || [TimeColumn::new_duration_secs(TIMELINE, c.t.iter().copied())];
+            for ((n, _), v) in SERIES.iter().zip(&c.series) {
+                self.rec.send_columns(
+                    self.path(&format!("plots/{n}")),
+                    time(),
+                    Scalars::new(v.iter().copied()).columns_of_unit_batches()?,
+                )?;
+            }
+            self.rec.send_columns(
+                self.path("plots/forces"),
+                time(),
+                Scalars::new(c.forces.iter().copied())
+                    .columns(std::iter::repeat_n(2, c.t.len()))?,
+            )?;
+            self.rec.send_columns(
+                self.path("orbit/disc"),
+                time(),
+                Points2D::update_fields()
+                    .with_positions(c.disc.iter().copied())
+                    .columns_of_unit_batches()?,
+            )?;
+        }
+        if !c.ratio_t.is_empty() {
+            self.rec.send_columns(
+                self.path("plots/friction_ratio"),
+                [TimeColumn::new_duration_secs(
+                    TIMELINE,
+                    c.ratio_t.iter().copied(),
+                )],
+                Scalars::new(c.ratio.iter().copied()).columns_of_unit_batches()?,
+            )?;
+        }
+        // Keep the buffers' capacity.
+        let mut c = c;
+        c.t.clear();
+        c.series.iter_mut().for_each(Vec::clear);
+        c.forces.clear();
+        c.disc.clear();
+        c.ratio_t.clear();
+        c.ratio.clear();
+        self.cols = c;
+        Ok(())
+    }
+
+    fn flush_piece(&mut self, t: f64) -> Result<(), Box<dyn std::error::Error>> {
+        if self.piece.len() > 1 {
+            self.rec.set_duration_secs(TIMELINE, t);
+            self.rec.log(
+                self.path(&format!("orbit/path/{:04}", self.pieces)),
+                &LineStrips2D::new([self.piece.clone()])
+                    .with_radii([(self.params.clearance() * 0.006) as f32])
+                    .with_colors([match self.colour {
+                        Some(c) => Color::from_rgb(c[0], c[1], c[2]),
+                        None => Color::from_rgb(31, 119, 180),
+                    }]),
+            )?;
+            self.pieces += 1;
+        }
+        let last = self.piece.last().copied();
+        self.piece.clear();
+        self.piece.extend(last);
+        self.piece_start = t;
+        Ok(())
+    }
+
+    fn take(&mut self, s: &Sample) -> Result<(), Box<dyn std::error::Error>> {
+        if self.geometry.is_none() {
+            let g = RigGeometry::rom(&self.params);
+            self.log_geometry(&g)?;
+            self.geometry = Some(g);
+        }
+        // Time series.
+        self.cols.t.push(s.t);
+        for ((_, f), v) in SERIES.iter().zip(self.cols.series.iter_mut()) {
+            v.push(f(s));
+        }
+        self.cols.forces.extend([s.f_n, s.f_t]);
+        let xy = [s.x as f32, -(s.y as f32)];
+        self.cols.disc.push(xy);
+        if s.state != ContactState::Free && s.f_n != 0.0 {
+            self.cols.ratio_t.push(s.t);
+            self.cols.ratio.push(s.f_t / s.f_n);
+        }
+        // Contact state changes.
+        if self.state != Some(s.state) {
+            self.state = Some(s.state);
+            self.rec.set_duration_secs(TIMELINE, s.t);
+            self.rec.log(
+                self.path("plots/contact"),
+                &StateChange::single(s.state.as_str()),
+            )?;
+        }
+        // Orbit path pieces.
+        self.piece.push(xy);
+        if s.t - self.piece_start >= self.piece_len {
+            self.flush_piece(s.t)?;
+        }
+        // Poincare dots: theta crossing a multiple of 2 pi, interpolated.
+        if let Some(p) = self.prev {
+            let tau = std::f64::consts::TAU;
+            let (k0, k1) = ((p.theta / tau).floor(), (s.theta / tau).floor());
+            if k0 != k1 && s.theta != p.theta {
+                let th = tau * k0.max(k1);
+                let w = ((th - p.theta) / (s.theta - p.theta)).clamp(0.0, 1.0);
+                let lerp = |a: f64, b: f64| a + w * (b - a);
+                self.poincare
+                    .push([lerp(p.x, s.x) as f32, -(lerp(p.y, s.y) as f32)]);
+                self.rec.set_duration_secs(TIMELINE, lerp(p.t, s.t));
+                self.rec.log(
+                    self.path("orbit/poincare"),
+                    &Points2D::update_fields().with_positions(self.poincare.iter().copied()),
+                )?;
+            }
+        }
+        self.prev = Some(*s);
+        // The 3-D rig, reconstructed, at the frame rate.
+        if !self.engine_frames && self.due(s.t) {
+            let g = self.geometry.as_ref().expect("geometry logged above");
+            let f = rom_frame(s, g, self.params.e);
+            self.push_frame(&f);
+        }
+        if self.cols.t.len() >= CHUNK_ROWS {
+            self.flush_columns()?;
+        }
+        Ok(())
+    }
+
+    /// Logs the run's `summary.json` text as the `docs/summary` document.
+    pub fn log_summary(&self, json: &str) -> std::io::Result<()> {
+        self.rec
+            .log_static(
+                self.path("docs/summary"),
+                &TextDocument::from_markdown(format!("```json\n{}\n```\n", json.trim_end())),
+            )
+            .map_err(io_err)
+    }
+}
+
+impl Sink for RerunSink {
+    fn sample(&mut self, s: &Sample) -> std::io::Result<()> {
+        self.take(s).map_err(io_err)
+    }
+
+    fn geometry(&mut self, g: &RigGeometry) -> std::io::Result<()> {
+        self.log_geometry(g).map_err(io_err)?;
+        self.geometry = Some(g.clone());
+        Ok(())
+    }
+
+    fn frame(&mut self, f: &RigFrame) -> std::io::Result<()> {
+        self.engine_frames = true;
+        if self.due(f.t) {
+            self.push_frame(f);
+            if self.frames.t.len() >= CHUNK_ROWS {
+                self.flush_frames().map_err(io_err)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self, _outcome: &Outcome) -> std::io::Result<()> {
+        (|| -> Result<(), Box<dyn std::error::Error>> {
+            if let Some(last) = self.prev {
+                self.flush_piece(last.t)?;
+                // The rig as it ends (a frame at the same time as the last
+                // logged one just repeats it).
+                if !self.engine_frames {
+                    if let Some(g) = self.geometry.as_ref() {
+                        let f = rom_frame(&last, g, self.params.e);
+                        self.push_frame(&f);
+                    }
+                }
+            }
+            self.flush_columns()
+        })()
+        .map_err(io_err)
+    }
+}
+
+/// Runs `sc` into `dir` (samples.csv, summary.json) and logs it as run number
+/// `index` of `rec`, its summary included.
+pub fn record_run(
+    rec: &Recording,
+    index: usize,
+    sc: &Scenario,
+    dir: &Path,
+    frame_rate: f64,
+) -> std::io::Result<(
+    crate::run::RunReport,
+    Option<crate::sink::summary::Statistics>,
+)> {
+    let mut sink = rec.sink(index, sc, frame_rate)?;
+    let result = crate::run::run_to_dir(sc, dir, Some(&mut sink))?;
+    let json = std::fs::read_to_string(dir.join("summary.json"))?;
+    sink.log_summary(&json)?;
+    Ok(result)
+}
