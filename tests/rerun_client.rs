@@ -1,0 +1,498 @@
+//! Rerun recordings, checked with the real Rerun client (not with our own
+//! code): the `rerun` CLI of the `rerun-sdk` wheel that matches the crate's
+//! version must accept every recording (`rerun rrd verify`, `rerun rrd stats`),
+//! and the wheel's Python reader (`rerun.experimental.RrdReader`) must return
+//! the `rho` column equal to `samples.csv` at the same times.
+//!
+//! The client lives in a virtual environment: `$DRILLSIM_RERUN_VENV` (set by
+//! `.ci/run`), else `$HOME/.cache/drillsim-venv`, created here with pip when it
+//! is missing. If it cannot be installed the tests fail, saying why; they never
+//! skip.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+/// The client's version: the `rerun` crate's (Cargo.toml pins `=0.36.3`).
+const RERUN_VERSION: &str = "0.36.3";
+const SDK: &str = "rerun-sdk[datafusion]==0.36.3";
+
+fn drillsim() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_drillsim"))
+}
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("drillsim-rr-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "status {:?}\nstdout:\n{}\nstderr:\n{}",
+        o.status,
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+fn venv_ok(dir: &Path) -> bool {
+    let check = format!(
+        "import rerun, rerun.experimental, datafusion, pyarrow, sys; sys.exit(rerun.__version__ != '{RERUN_VERSION}')"
+    );
+    Command::new(dir.join("bin/python"))
+        .args(["-c", &check])
+        .output()
+        .is_ok_and(|o| o.status.success())
+}
+
+/// The virtual environment with the pinned Rerun client, installed if needed.
+fn venv() -> &'static Path {
+    static VENV: OnceLock<PathBuf> = OnceLock::new();
+    VENV.get_or_init(|| {
+        let dir = std::env::var_os("DRILLSIM_RERUN_VENV")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| {
+                PathBuf::from(std::env::var_os("HOME").expect("HOME is set"))
+                    .join(".cache/drillsim-venv")
+            });
+        if !venv_ok(&dir) {
+            eprintln!("installing {SDK} into {}", dir.display());
+            let _ = std::fs::remove_dir_all(&dir);
+            let o = Command::new("python3")
+                .args(["-m", "venv"])
+                .arg(&dir)
+                .output()
+                .unwrap_or_else(|e| panic!("the Rerun client cannot be installed: python3 -m venv: {e}"));
+            assert!(
+                o.status.success(),
+                "the Rerun client cannot be installed: python3 -m venv failed:\n{}",
+                text(&o)
+            );
+            let o = Command::new(dir.join("bin/pip"))
+                .args(["install", "--disable-pip-version-check", "--quiet", SDK])
+                .output()
+                .unwrap_or_else(|e| panic!("the Rerun client cannot be installed: pip: {e}"));
+            assert!(
+                o.status.success(),
+                "the Rerun client cannot be installed: pip install {SDK} failed:\n{}",
+                text(&o)
+            );
+            assert!(
+                venv_ok(&dir),
+                "the Rerun client was installed into {} but does not import as rerun {RERUN_VERSION}",
+                dir.display()
+            );
+        }
+        let _ = Command::new(dir.join("bin/rerun"))
+            .args(["analytics", "disable"])
+            .output();
+        dir
+    })
+}
+
+/// `rerun rrd verify` and `rerun rrd stats` accept the file.
+fn cli_accepts(rrd: &Path) {
+    assert!(rrd.is_file(), "no recording at {}", rrd.display());
+    for args in [&["rrd", "verify"][..], &["rrd", "stats"][..]] {
+        let o = Command::new(venv().join("bin/rerun"))
+            .args(args)
+            .arg(rrd)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "rerun {} {}:\n{}",
+            args.join(" "),
+            rrd.display(),
+            text(&o)
+        );
+    }
+}
+
+const READ: &str = r#"
+import sys, json
+import pyarrow as pa
+from rerun.experimental import RrdReader
+path, entities = sys.argv[1], sys.argv[2:]
+reader = RrdReader(path)
+store = reader.stream().collect()
+out = {"recordings": len(reader.recordings()), "blueprints": len(reader.blueprints()),
+       "schema": str(store.schema()), "series": {}}
+for e in entities:
+    t = store.reader(index="sim_time", contents=e).to_arrow_table()
+    col = t.column(e + ":Scalars:scalars").to_pylist()
+    ns = t.column("sim_time").cast(pa.int64()).to_pylist()
+    out["series"][e] = [[n, repr(v[0])] for n, v in zip(ns, col) if v]
+print(json.dumps(out))
+"#;
+
+/// What the Python reader returns: the store's schema text and, per entity,
+/// `(sim_time in ns, value)` rows.
+struct Read {
+    recordings: u64,
+    blueprints: u64,
+    schema: String,
+    series: Vec<Vec<(i64, f64)>>,
+}
+
+fn python_read(rrd: &Path, entities: &[&str]) -> Read {
+    let o = Command::new(venv().join("bin/python"))
+        .arg("-c")
+        .arg(READ)
+        .arg(rrd)
+        .args(entities)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "python read of {}:\n{}",
+        rrd.display(),
+        text(&o)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let series = entities
+        .iter()
+        .map(|e| {
+            v["series"][e]
+                .as_array()
+                .unwrap_or_else(|| panic!("no series {e}"))
+                .iter()
+                .map(|r| {
+                    (
+                        r[0].as_i64().unwrap(),
+                        r[1].as_str().unwrap().parse::<f64>().unwrap(),
+                    )
+                })
+                .collect()
+        })
+        .collect();
+    Read {
+        recordings: v["recordings"].as_u64().unwrap(),
+        blueprints: v["blueprints"].as_u64().unwrap(),
+        schema: v["schema"].as_str().unwrap().to_string(),
+        series,
+    }
+}
+
+/// `(t in ns, rho)` of every row of a samples.csv.
+fn csv_rho(path: &Path) -> Vec<(i64, f64)> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let (it, ir) = (
+        header.iter().position(|h| *h == "t").unwrap(),
+        header.iter().position(|h| *h == "rho").unwrap(),
+    );
+    lines
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let t: f64 = f[it].parse().unwrap();
+            ((1e9 * t).round() as i64, f[ir].parse().unwrap())
+        })
+        .collect()
+}
+
+fn assert_same_rho(read: &[(i64, f64)], csv: &[(i64, f64)], what: &str) {
+    assert_eq!(
+        read.len(),
+        csv.len(),
+        "{what}: rows in the recording vs samples.csv"
+    );
+    for (i, (a, b)) in read.iter().zip(csv).enumerate() {
+        assert_eq!(a.0, b.0, "{what}: time of row {i}");
+        assert_eq!(
+            a.1.to_bits(),
+            b.1.to_bits(),
+            "{what}: rho of row {i} at {} ns",
+            a.0
+        );
+    }
+}
+
+/// The default scenario (the lab rig bumping the shell), shortened.
+fn short_default(name: &str, mu: f64, duration: f64) -> String {
+    drillsim::scenario::DEFAULT_SCENARIO
+        .replace("name = \"default\"", &format!("name = \"{name}\""))
+        .replace("duration = 60.0", &format!("duration = {duration}"))
+        .replace(
+            "transient = 10.0",
+            &format!("transient = {}", 0.5 * duration),
+        )
+        .replace("mu_s = 0.36", &format!("mu_s = {}", 1.2 * mu))
+        .replace("mu_k = 0.3", &format!("mu_k = {mu}"))
+}
+
+fn no_tmp_left(dir: &Path) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        assert!(
+            !p.to_string_lossy().ends_with(".tmp"),
+            "left behind: {}",
+            p.display()
+        );
+    }
+}
+
+#[test]
+fn saved_recording_is_accepted_by_the_cli_and_reads_back_equal_to_samples_csv() {
+    let d = tmpdir("save");
+    let f = d.join("bump.toml");
+    std::fs::write(&f, short_default("bump", 0.3, 3.0)).unwrap();
+    let o = drillsim()
+        .arg("run")
+        .arg(&f)
+        .args(["--out"])
+        .arg(d.join("o"))
+        .args(["--rerun", "save"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let rrd = d.join("o/recording.rrd");
+    cli_accepts(&rrd);
+    no_tmp_left(&d.join("o"));
+    let r = python_read(&rrd, &["/plots/rho"]);
+    assert_eq!(r.recordings, 1);
+    assert_eq!(r.blueprints, 1, "the recording carries its layout");
+    assert_same_rho(&r.series[0], &csv_rho(&d.join("o/samples.csv")), "rho");
+    // The scene graph: every part of the rig, the orbit and the documents.
+    for e in [
+        "/rig/shell",
+        "/rig/top_disc",
+        "/rig/rod",
+        "/rig/bottom_disc",
+        "/rig/imbalance",
+        "/rig/contact",
+        "/rig/contact_force",
+        "/orbit/clearance",
+        "/orbit/disc",
+        "/orbit/path/0000",
+        "/orbit/poincare",
+        "/plots/forces",
+        "/plots/twist",
+        "/plots/friction_ratio",
+        "/plots/contact",
+        "/plots/energy",
+        "/docs/scenario",
+        "/docs/summary",
+    ] {
+        assert!(
+            r.schema.contains(e),
+            "no {e} in the recording:\n{}",
+            r.schema
+        );
+    }
+    assert!(
+        !r.schema.contains("log_time") && !r.schema.contains("log_tick"),
+        "one timeline only:\n{}",
+        r.schema
+    );
+}
+
+#[test]
+fn comparison_logs_each_run_under_its_name_on_one_timeline() {
+    let d = tmpdir("compare");
+    let (a, b) = (d.join("a.toml"), d.join("b.toml"));
+    std::fs::write(&a, short_default("low-mu", 0.1, 2.0)).unwrap();
+    std::fs::write(&b, short_default("high-mu", 0.9, 2.0)).unwrap();
+    let rrd = d.join("compare.rrd");
+    let o = drillsim()
+        .arg("run")
+        .arg(&a)
+        .arg(&b)
+        .arg("--out")
+        .arg(d.join("o"))
+        .arg("--rerun")
+        .arg(format!("save={}", rrd.display()))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    cli_accepts(&rrd);
+    let r = python_read(&rrd, &["/low-mu/plots/rho", "/high-mu/plots/rho"]);
+    assert_eq!(r.recordings, 1, "one recording for both runs");
+    assert_same_rho(
+        &r.series[0],
+        &csv_rho(&d.join("o/low-mu/samples.csv")),
+        "low-mu",
+    );
+    assert_same_rho(
+        &r.series[1],
+        &csv_rho(&d.join("o/high-mu/samples.csv")),
+        "high-mu",
+    );
+    assert_ne!(r.series[0], r.series[1], "two different runs");
+    for e in ["/low-mu/rig/bottom_disc", "/high-mu/rig/bottom_disc"] {
+        assert!(r.schema.contains(e), "no {e}:\n{}", r.schema);
+    }
+    assert!(d.join("o/high-mu/summary.json").is_file());
+}
+
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+#[test]
+fn connect_without_a_viewer_falls_back_to_a_file_and_keeps_the_outputs() {
+    let d = tmpdir("connect");
+    let f = d.join("c.toml");
+    std::fs::write(&f, short_default("c", 0.3, 1.0)).unwrap();
+    let url = format!("rerun+http://127.0.0.1:{}/proxy", free_port());
+    let o = drillsim()
+        .arg("run")
+        .arg(&f)
+        .arg("--out")
+        .arg(d.join("o"))
+        .arg("--rerun")
+        .arg(format!("connect={url}"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains(&format!("no Rerun viewer at {url}"))
+            && err.contains("saving the recording to"),
+        "{err}"
+    );
+    assert!(d.join("o/samples.csv").is_file() && d.join("o/summary.json").is_file());
+    cli_accepts(&d.join("o/recording.rrd"));
+}
+
+#[test]
+fn spawn_without_a_viewer_says_how_to_get_one_and_saves_a_file() {
+    let d = tmpdir("spawn");
+    let f = d.join("s.toml");
+    std::fs::write(&f, short_default("s", 0.3, 1.0)).unwrap();
+    let empty = d.join("empty-path");
+    std::fs::create_dir_all(&empty).unwrap();
+    let o = drillsim()
+        .arg("run")
+        .arg(&f)
+        .arg("--out")
+        .arg(d.join("o"))
+        .args(["--rerun", "spawn"])
+        .env("PATH", &empty)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains(&format!("pip install rerun-sdk=={RERUN_VERSION}")),
+        "{err}"
+    );
+    assert!(d.join("o/samples.csv").is_file());
+    cli_accepts(&d.join("o/recording.rrd"));
+}
+
+#[test]
+fn recording_path_that_cannot_be_written_is_refused_before_the_run() {
+    let d = tmpdir("badpath");
+    let f = d.join("x.toml");
+    std::fs::write(&f, short_default("x", 0.3, 1.0)).unwrap();
+    let a_file = d.join("a-file");
+    std::fs::write(&a_file, "not a folder").unwrap();
+    for (target, why) in [
+        (d.join("missing/rec.rrd"), "does not exist"),
+        (a_file.join("rec.rrd"), "is not a folder"),
+        (d.clone(), "is a folder"),
+    ] {
+        let o = drillsim()
+            .arg("run")
+            .arg(&f)
+            .arg("--out")
+            .arg(d.join("o"))
+            .arg("--rerun")
+            .arg(format!("save={}", target.display()))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains(&target.display().to_string()) && err.contains(why),
+            "{err}"
+        );
+        assert!(!d.join("o").exists(), "nothing may run or be written");
+    }
+}
+
+#[test]
+fn scenario_key_records_by_default_and_the_command_line_overrides_it() {
+    let d = tmpdir("key");
+    let f = d.join("k.toml");
+    let sc = short_default("k", 0.3, 1.0).replace(
+        "[output]\n",
+        "[output]\nrerun = \"save=k.rrd\"\nframe_rate = 30.0\n",
+    );
+    std::fs::write(&f, sc).unwrap();
+    let o = drillsim()
+        .arg("run")
+        .arg(&f)
+        .arg("--out")
+        .arg(d.join("o"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    cli_accepts(&d.join("o/k.rrd"));
+    let o = drillsim()
+        .arg("run")
+        .arg(&f)
+        .arg("--out")
+        .arg(d.join("off"))
+        .args(["--rerun", "off"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(d.join("off/samples.csv").is_file());
+    assert!(!d.join("off/k.rrd").exists(), "--rerun off records nothing");
+
+    // A bad value is refused with key and line.
+    let bad = d.join("bad.toml");
+    std::fs::write(
+        &bad,
+        short_default("bad", 0.3, 1.0).replace("[output]\n", "[output]\nrerun = \"tape\"\n"),
+    )
+    .unwrap();
+    let o = drillsim().arg("check").arg(&bad).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("output.rerun") && err.contains("tape"),
+        "{err}"
+    );
+}
+
+#[test]
+fn spawned_viewer_that_never_listens_falls_back_to_a_file() {
+    // A `rerun` on PATH that starts and exits at once, like a viewer without a
+    // display.
+    let d = tmpdir("deadviewer");
+    let bin = d.join("bin");
+    std::fs::create_dir_all(&bin).unwrap();
+    let fake = bin.join("rerun");
+    std::fs::write(&fake, "#!/bin/sh\nexit 0\n").unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let f = d.join("v.toml");
+    std::fs::write(&f, short_default("v", 0.3, 1.0)).unwrap();
+    let path = format!("{}:/usr/bin:/bin", bin.display());
+    let o = drillsim()
+        .arg("run")
+        .arg(&f)
+        .arg("--out")
+        .arg(d.join("o"))
+        .args(["--rerun", "spawn"])
+        .env("PATH", path)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("does not listen") && err.contains("saving the recording to"),
+        "{err}"
+    );
+    cli_accepts(&d.join("o/recording.rrd"));
+}
