@@ -284,6 +284,8 @@ struct Columns {
     disc: Vec<[f32; 2]>,
     ratio_t: Vec<f64>,
     ratio: Vec<f64>,
+    change_t: Vec<f64>,
+    change: Vec<&'static str>,
 }
 
 /// Buffered 3-D frames, sent as columns.
@@ -647,6 +649,18 @@ impl RerunSink {
                 Scalars::new(c.ratio.iter().copied()).columns_of_unit_batches()?,
             )?;
         }
+        if !c.change_t.is_empty() {
+            self.rec.send_columns(
+                self.path("plots/contact"),
+                [TimeColumn::new_duration_secs(
+                    TIMELINE,
+                    c.change_t.iter().copied(),
+                )],
+                StateChange::update_fields()
+                    .with_state(c.change.iter().copied())
+                    .columns_of_unit_batches()?,
+            )?;
+        }
         // Keep the buffers' capacity.
         let mut c = c;
         c.t.clear();
@@ -655,6 +669,8 @@ impl RerunSink {
         c.disc.clear();
         c.ratio_t.clear();
         c.ratio.clear();
+        c.change_t.clear();
+        c.change.clear();
         self.cols = c;
         Ok(())
     }
@@ -701,11 +717,8 @@ impl RerunSink {
         // Contact state changes.
         if self.state != Some(s.state) {
             self.state = Some(s.state);
-            self.rec.set_duration_secs(TIMELINE, s.t);
-            self.rec.log(
-                self.path("plots/contact"),
-                &StateChange::single(s.state.as_str()),
-            )?;
+            self.cols.change_t.push(s.t);
+            self.cols.change.push(s.state.as_str());
         }
         // Orbit path pieces.
         self.piece.push(xy);
