@@ -13,7 +13,7 @@ trap 'rm -rf "$out"' EXIT
 if command -v hyperfine >/dev/null; then
     hyperfine --warmup 1 --runs "$runs" \
         -n 'no recording' "$bin run --out $out/plain" \
-        -n '--rerun save' "$bin run --out $out/rec --rerun save"
+        -n 'rerun save' "$bin run --out $out/rec --rerun save"
 else
     for mode in plain rec; do
         args=(run --out "$out/$mode"); [ "$mode" = rec ] && args+=(--rerun save)
