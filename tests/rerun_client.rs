@@ -496,3 +496,97 @@ fn spawned_viewer_that_never_listens_falls_back_to_a_file() {
     );
     cli_accepts(&d.join("o/recording.rrd"));
 }
+
+/// The viewer binary inside the wheel (the `bin/rerun` wrapper is a Python
+/// script whose child would outlive a signal to it).
+fn viewer_binary() -> PathBuf {
+    let lib = venv().join("lib");
+    std::fs::read_dir(&lib)
+        .unwrap()
+        .map(|e| {
+            e.unwrap()
+                .path()
+                .join("site-packages/rerun_sdk/rerun_cli/rerun")
+        })
+        .find(|p| p.is_file())
+        .unwrap_or_else(|| panic!("no rerun_sdk/rerun_cli/rerun under {}", lib.display()))
+}
+
+/// A headless Rerun receiver (`rerun --bind --port --save`), ended on drop.
+struct Receiver(std::process::Child);
+
+impl Drop for Receiver {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+#[test]
+fn connect_streams_to_a_running_viewer() {
+    let d = tmpdir("live");
+    let port = free_port();
+    let live = d.join("live.rrd");
+    let mut rx = Receiver(
+        Command::new(viewer_binary())
+            .args(["--bind", "127.0.0.1", "--port", &port.to_string(), "--save"])
+            .arg(&live)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap(),
+    );
+    let addr = std::net::SocketAddr::from(([127, 0, 0, 1], port));
+    let t0 = std::time::Instant::now();
+    while std::net::TcpStream::connect_timeout(&addr, std::time::Duration::from_millis(200))
+        .is_err()
+    {
+        assert!(
+            t0.elapsed().as_secs() < 30,
+            "the receiver does not listen at {addr}"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    let f = d.join("l.toml");
+    std::fs::write(&f, short_default("l", 0.3, 1.0)).unwrap();
+    let o = drillsim()
+        .arg("run")
+        .arg(&f)
+        .arg("--out")
+        .arg(d.join("o"))
+        .arg("--rerun")
+        .arg(format!("connect=rerun+http://127.0.0.1:{port}/proxy"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("recording written to the Rerun viewer at") && !err.contains("warning"),
+        "{err}"
+    );
+    assert!(!d.join("o/recording.rrd").exists(), "streamed, not saved");
+    // The receiver only completes its file (footer) on Ctrl-C; end it with
+    // SIGTERM after it has written what it got.
+    std::thread::sleep(std::time::Duration::from_secs(1));
+    let _ = Command::new("kill")
+        .args(["-TERM", &rx.0.id().to_string()])
+        .status();
+    let _ = rx.0.wait();
+    let o = Command::new(venv().join("bin/rerun"))
+        .args(["rrd", "verify", "--check-footers", "false"])
+        .arg(&live)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "rerun rrd verify {}:\n{}",
+        live.display(),
+        text(&o)
+    );
+    let r = python_read(&live, &["/plots/rho"]);
+    assert_same_rho(
+        &r.series[0],
+        &csv_rho(&d.join("o/samples.csv")),
+        "streamed rho",
+    );
+}
