@@ -590,3 +590,117 @@ fn connect_streams_to_a_running_viewer() {
         "streamed rho",
     );
 }
+
+/// An engine that knows the 3-D rig (as the multibody engine will) sends
+/// `geometry` once and `frame`s at its own rate: the recording draws those
+/// (every segment, at most the frame rate) and does not reconstruct a rod.
+#[test]
+fn engine_frames_are_drawn_as_sent() {
+    use drillsim::contact::ContactState;
+    use drillsim::record::{Cylinder, Outcome, Pose, RigFrame, RigGeometry, Sample, Sink};
+    use drillsim::sink::rerun::target::Destination;
+    use drillsim::sink::rerun::Recording;
+
+    let d = tmpdir("engine");
+    let rrd = d.join("engine.rrd");
+    let sc = drillsim::scenario::default_scenario();
+    let (rec, note) = Recording::open(
+        &Destination::File(rrd.clone()),
+        &rrd,
+        &["engine".to_string()],
+        "engine",
+    )
+    .unwrap();
+    assert!(note.is_none());
+    let n = 7;
+    let mut g = RigGeometry::rom(&sc.params);
+    g.segments = vec![
+        Cylinder {
+            radius: 0.004,
+            length: 0.885 / n as f64,
+        };
+        n
+    ];
+    let mut sink = rec.sink(0, &sc, 50.0).unwrap();
+    sink.geometry(&g).unwrap();
+    // Samples at 200/s, frames at 1000/s for 1 s; 50 frames/s recorded.
+    for k in 0..=1000 {
+        let t = k as f64 * 1e-3;
+        let segments = (0..n)
+            .map(|i| Pose::at([t, 0.0, -(i as f64 + 0.5) * 0.885 / n as f64]))
+            .collect();
+        sink.frame(&RigFrame {
+            t,
+            top_disc: Pose::at([0.0; 3]),
+            segments,
+            bottom_disc: Pose::at([t, 0.0, -0.885]),
+            imbalance: [t, 0.01, -0.885],
+            contact: None,
+        })
+        .unwrap();
+        if k % 5 == 0 {
+            let s = Sample {
+                t,
+                x: t,
+                y: 0.0,
+                rho: t,
+                rho_dot: 1.0,
+                whirl: 0.0,
+                whirl_rate: 0.0,
+                theta: 0.0,
+                theta_dot: 0.0,
+                phi: 0.0,
+                phi_dot: 0.0,
+                alpha: 0.0,
+                alpha_dot: 0.0,
+                psi: 0.0,
+                psi_dot: 0.0,
+                f_n: 0.0,
+                f_t: 0.0,
+                v_rel: 0.0,
+                state: ContactState::Free,
+                drive_torque: 0.0,
+                energy: 0.0,
+            };
+            sink.sample(&s).unwrap();
+        }
+    }
+    sink.finish(&Outcome::Completed).unwrap();
+    drop(sink);
+    assert!(rec.close().unwrap().is_none());
+    cli_accepts(&rrd);
+
+    let script = r#"
+import sys, json
+import pyarrow as pa
+from rerun.experimental import RrdReader
+store = RrdReader(sys.argv[1]).stream().collect()
+t = store.reader(index="sim_time", contents="/rig/rod").to_arrow_table()
+rows = [(n, len(c)) for n, c in zip(t.column("sim_time").cast(pa.int64()).to_pylist(),
+                                    t.column("/rig/rod:Cylinders3D:centers").to_pylist()) if c]
+lengths = [x for x in t.column("/rig/rod:Cylinders3D:lengths").to_pylist() if x]
+print(json.dumps({"rows": rows, "lengths": lengths[0]}))
+"#;
+    let o = Command::new(venv().join("bin/python"))
+        .args(["-c", script])
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 51, "50 frames per second over 1 s, both ends");
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(
+            r[0].as_i64().unwrap(),
+            i as i64 * 20_000_000,
+            "frame {i} at i/50 s"
+        );
+        assert_eq!(r[1].as_u64().unwrap(), n as u64, "every segment drawn");
+    }
+    assert_eq!(
+        v["lengths"].as_array().unwrap().len(),
+        n,
+        "the engine's segments"
+    );
+}
