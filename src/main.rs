@@ -3,7 +3,7 @@
 use clap::{Parser, Subcommand};
 use drillsim::record::Outcome;
 use drillsim::scenario::{self, Scenario};
-use drillsim::sink::rerun::target::{Destination, RerunTarget, DEFAULT_COMPARE_FILE, DEFAULT_FILE};
+use drillsim::sink::rerun::target::{plan, RerunTarget};
 use drillsim::sink::rerun::{record_run, Recording};
 use drillsim::sink::summary::Statistics;
 use std::path::{Path, PathBuf};
@@ -248,52 +248,24 @@ fn run(
         .collect();
     // Recordings: the command line's goes to one recording for every run;
     // without it, each scenario's own [output] rerun applies to its run.
-    let mut plans: Vec<(Vec<usize>, Destination, PathBuf)> = Vec::new();
-    match &rerun {
-        Some(t) => {
-            let default = if several {
-                root.join(DEFAULT_COMPARE_FILE)
-            } else {
-                dirs[0].join(DEFAULT_FILE)
-            };
-            if let Some(d) = t.destination(&default, None) {
-                plans.push(((0..scs.len()).collect(), d, default));
-            }
-        }
-        None => {
-            for (i, sc) in scs.iter().enumerate() {
-                let default = dirs[i].join(DEFAULT_FILE);
-                if let Some(d) = sc
-                    .rerun
-                    .as_ref()
-                    .and_then(|t| t.destination(&default, Some(&dirs[i])))
-                {
-                    plans.push((vec![i], d, default));
-                }
-            }
-        }
-    }
+    let targets: Vec<_> = scs.iter().map(|sc| sc.rerun.clone()).collect();
+    let plans = plan(rerun.as_ref(), &targets, &dirs, &root);
     let mut recordings = Vec::new();
-    for (runs, dest, fallback) in &plans {
-        // The default file (also the fall-back of spawn and connect) lives in
-        // a run's folder or beside them: make that folder. A file named on
-        // the command line elsewhere must be in a folder that exists.
-        if !matches!(dest, Destination::File(f) if f.parent() != fallback.parent()) {
-            if let Some(parent) = fallback.parent().filter(|p| !p.as_os_str().is_empty()) {
-                if let Err(e) = std::fs::create_dir_all(parent) {
-                    return refuse(format!("cannot create {}: {e}", parent.display()));
-                }
+    for p in &plans {
+        if let Some(folder) = p.folder_to_create() {
+            if let Err(e) = std::fs::create_dir_all(folder) {
+                return refuse(format!("cannot create {}: {e}", folder.display()));
             }
         }
-        let labels: Vec<String> = runs.iter().map(|&i| scs[i].name.clone()).collect();
+        let labels: Vec<String> = p.runs.iter().map(|&i| scs[i].name.clone()).collect();
         let name = labels.join(" vs ");
-        match Recording::open(dest, fallback, &labels, &name) {
+        match Recording::open(&p.destination, &p.fallback, &labels, &name) {
             Ok((rec, note)) => {
                 if let Some(n) = note {
                     eprintln!("warning: {n}");
                 }
                 eprintln!("recording {} to {}", name, rec.destination());
-                recordings.push((runs.clone(), rec));
+                recordings.push((p.runs.clone(), rec));
             }
             Err(e) => return refuse(e),
         }

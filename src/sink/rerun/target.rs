@@ -207,6 +207,74 @@ pub fn viewer_listens(url: &str) -> Result<(), String> {
     Err(last)
 }
 
+/// One recording to make: which runs go into it, where it goes, and the file
+/// it falls back to (also its default name).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Plan {
+    /// Indices of the runs it holds, in order.
+    pub runs: Vec<usize>,
+    /// Where it goes.
+    pub destination: Destination,
+    /// The file spawn and connect fall back to.
+    pub fallback: PathBuf,
+}
+
+/// The recordings of one command: the command line's `cli` target takes every
+/// run into one recording (default file: `DEFAULT_FILE` in the run's folder,
+/// or `DEFAULT_COMPARE_FILE` in `root` for several runs); without it, each run
+/// whose scenario sets a target (`scenario_targets[i]`) gets its own, with file
+/// names relative to its folder `dirs[i]`.
+pub fn plan(
+    cli: Option<&RerunTarget>,
+    scenario_targets: &[Option<RerunTarget>],
+    dirs: &[PathBuf],
+    root: &Path,
+) -> Vec<Plan> {
+    match cli {
+        Some(t) => {
+            let fallback = if dirs.len() > 1 {
+                root.join(DEFAULT_COMPARE_FILE)
+            } else {
+                dirs[0].join(DEFAULT_FILE)
+            };
+            t.destination(&fallback, None)
+                .map(|destination| Plan {
+                    runs: (0..dirs.len()).collect(),
+                    destination,
+                    fallback,
+                })
+                .into_iter()
+                .collect()
+        }
+        None => scenario_targets
+            .iter()
+            .zip(dirs)
+            .enumerate()
+            .filter_map(|(i, (t, dir))| {
+                let fallback = dir.join(DEFAULT_FILE);
+                let destination = t.as_ref()?.destination(&fallback, Some(dir))?;
+                Some(Plan {
+                    runs: vec![i],
+                    destination,
+                    fallback,
+                })
+            })
+            .collect(),
+    }
+}
+
+impl Plan {
+    /// The folder this recording may create (the run's folder, or the one
+    /// beside the runs for a comparison): that of the default file, unless
+    /// the user named a file elsewhere, whose folder must exist already.
+    pub fn folder_to_create(&self) -> Option<&Path> {
+        match &self.destination {
+            Destination::File(f) if f.parent() != self.fallback.parent() => None,
+            _ => self.fallback.parent().filter(|p| !p.as_os_str().is_empty()),
+        }
+    }
+}
+
 /// How to get a viewer, for messages.
 pub fn viewer_hint() -> String {
     format!(
@@ -251,6 +319,29 @@ mod tests {
             socket_of("rerun+http://localhost/proxy").unwrap(),
             "localhost:9876"
         );
+    }
+
+    #[test]
+    fn command_line_takes_every_run_scenarios_their_own() {
+        let dirs = [PathBuf::from("o/a"), PathBuf::from("o/b")];
+        let root = Path::new("o");
+        let save: RerunTarget = "save".parse().unwrap();
+        let p = plan(Some(&save), &[None, None], &dirs, root);
+        assert_eq!(p.len(), 1);
+        assert_eq!(p[0].runs, [0, 1]);
+        assert_eq!(p[0].destination, Destination::File("o/compare.rrd".into()));
+        assert_eq!(p[0].folder_to_create(), Some(root));
+        let off: RerunTarget = "off".parse().unwrap();
+        assert!(plan(Some(&off), &[Some(save.clone()), None], &dirs, root).is_empty());
+        let named: RerunTarget = "save=x.rrd".parse().unwrap();
+        let p = plan(None, &[None, Some(named)], &dirs, root);
+        assert_eq!(p.len(), 1);
+        assert_eq!(p[0].runs, [1]);
+        assert_eq!(p[0].destination, Destination::File("o/b/x.rrd".into()));
+        assert_eq!(p[0].folder_to_create(), Some(Path::new("o/b")));
+        let elsewhere: RerunTarget = "save=/elsewhere/x.rrd".parse().unwrap();
+        let p = plan(Some(&elsewhere), &[None], &dirs[..1], root);
+        assert_eq!(p[0].folder_to_create(), None);
     }
 
     #[test]
