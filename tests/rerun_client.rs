@@ -288,6 +288,38 @@ fn saved_recording_is_accepted_by_the_cli_and_reads_back_equal_to_samples_csv() 
         "one timeline only:\n{}",
         r.schema
     );
+    // One Poincare dot per drive revolution: as many as theta crosses
+    // multiples of 2 pi in samples.csv.
+    let script = r#"
+import sys
+from rerun.experimental import RrdReader
+store = RrdReader(sys.argv[1]).stream().collect()
+t = store.reader(index="sim_time", contents="/orbit/poincare").to_arrow_table()
+print(len([p for p in t.column("/orbit/poincare:Points2D:positions").to_pylist() if p][-1]))
+"#;
+    let o = Command::new(venv().join("bin/python"))
+        .args(["-c", script])
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let dots: usize = String::from_utf8_lossy(&o.stdout).trim().parse().unwrap();
+    let csv = std::fs::read_to_string(d.join("o/samples.csv")).unwrap();
+    let mut lines = csv.lines();
+    let it = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .position(|h| h == "theta")
+        .unwrap();
+    let revs: Vec<f64> = lines
+        .map(|l| {
+            (l.split(',').nth(it).unwrap().parse::<f64>().unwrap() / std::f64::consts::TAU).floor()
+        })
+        .collect();
+    let crossings = revs.windows(2).filter(|w| w[0] != w[1]).count();
+    assert!(crossings >= 2, "the test run turns at least twice");
+    assert_eq!(dots, crossings, "Poincare dots");
 }
 
 #[test]
