@@ -210,13 +210,20 @@ pub fn torsional_frequency(chain: &Chain) -> f64 {
 /// disc's tilt inertia that move with the mode), less the unbalanced mass;
 /// the rotor body's own mass is kept in [`Identified::rotor_body_mass`].
 pub fn identify(chain: &Chain) -> Identified {
+    identify_with(chain, true)
+}
+
+/// [`identify`] with gravity on or off (off: the rig as a Jeffcott rotor on
+/// a weightless rod, for comparisons without the hanging disc's pendulum and
+/// the imbalance weight's moment, which the ROMs do not have).
+pub fn identify_with(chain: &Chain, gravity: bool) -> Identified {
     let mut params = chain.rom_params();
     let rotor_body_mass = params.m;
-    let k = static_lateral_stiffness(chain, true);
+    let k = static_lateral_stiffness(chain, gravity);
     params.k_r = k;
     params.k_t = k;
     params.k_tor = static_torsional_stiffness(chain);
-    let omega = lateral_frequency(chain, true);
+    let omega = lateral_frequency(chain, gravity);
     if omega.is_finite() {
         params.m = k / (omega * omega) - params.m_b;
     }

@@ -89,7 +89,11 @@ pub fn run_into(sc: &Scenario, sink: &mut dyn Sink) -> std::io::Result<RunReport
         ModelKind::Exact4 | ModelKind::Exact3 => go(&system(sc, Cartesian { p }, -1.0), sc, sink)?,
         ModelKind::Rapier => {
             let setup = sc.rig.as_ref().expect("a rapier scenario carries its rig");
-            let mut sim = RigSim::new(&setup.chain, sc.law, sc.drive, setup.settings);
+            let settings = crate::rapier::RapierSettings {
+                frame_rate: sc.frame_rate,
+                ..setup.settings
+            };
+            let mut sim = RigSim::new(&setup.chain, sc.law, sc.drive, settings);
             let (r, phi) = (sc.initial.rho, sc.initial.phi);
             let rest = setup.chain.rom_params().rho0;
             if (r - rest).abs() > 0.0 || phi != 0.0 {

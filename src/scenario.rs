@@ -23,6 +23,8 @@
 //! [output]
 //! sample_rate = 200.0          # Hz
 //! transient = 10.0             # s ignored by the summary statistics
+//! rerun = "save"               # record by default: off | save | save=FILE | spawn | connect | connect=URL
+//! frame_rate = 60.0            # 3-D frames per simulated second in a recording
 //! [sweep]                      # optional: a grid for `drillsim sweep` (see below)
 //! mode = "independent"         # or "quasi-static"
 //! drive.speed_rpm = { from = 10.0, to = 200.0, step = 5.0 }   # or count = 39, or a list
@@ -54,6 +56,7 @@ use crate::rig::chain::Chain;
 use crate::rig::Rig;
 use crate::rom::engine::{Drive, Integrator, Method};
 use crate::rom::PolarState;
+use crate::sink::rerun::target::RerunTarget;
 use serde::Deserialize;
 use std::fmt;
 use std::path::Path;
@@ -183,6 +186,11 @@ pub struct Scenario {
     pub rig: Option<RigSetup>,
     /// The sweep grid, if the file has a `[sweep]` table.
     pub sweep: Option<SweepSpec>,
+    /// The recording this scenario asks for by default (`[output] rerun`;
+    /// `None` when not set); a file name is relative to the run's folder.
+    pub rerun: Option<RerunTarget>,
+    /// 3-D frames per simulated second in a recording (`[output] frame_rate`).
+    pub frame_rate: f64,
 }
 
 /// The multibody rig of a `rapier` scenario: the discretized chain (from a
@@ -311,7 +319,6 @@ struct RawRapier {
     pgs_iterations: Option<usize>,
     stick_speed: Option<f64>,
     gravity: Option<bool>,
-    frame_rate: Option<f64>,
     contact_numerical_damping: Option<f64>,
 }
 
@@ -399,6 +406,8 @@ struct RawIntegrator {
 struct RawOutput {
     sample_rate: Option<f64>,
     transient: Option<f64>,
+    rerun: Option<String>,
+    frame_rate: Option<f64>,
 }
 
 /// Revolutions per minute to rad/s.
@@ -1092,6 +1101,18 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
         Some(t) => Some(sweep_spec(&c, t)?),
         None => None,
     };
+    let rerun = match &o.rerun {
+        None => None,
+        Some(v) => Some(
+            v.parse::<RerunTarget>()
+                .map_err(|rule| c.err("output.rerun", format!("\"{v}\""), rule))?,
+        ),
+    };
+    let frame_rate = c.positive(
+        "output.frame_rate",
+        o.frame_rate
+            .unwrap_or(crate::sink::rerun::DEFAULT_FRAME_RATE),
+    )?;
     Ok(Scenario {
         source: file.to_string(),
         text: text.to_string(),
@@ -1107,6 +1128,8 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
         transient,
         rig: rig_setup,
         sweep,
+        rerun,
+        frame_rate,
     })
 }
 
@@ -1260,10 +1283,7 @@ fn finish_rapier(
             get(|x| x.stick_speed).unwrap_or(d.stick_speed),
         )?,
         gravity: rr.and_then(|x| x.gravity).unwrap_or(d.gravity),
-        frame_rate: c.non_negative(
-            "rapier.frame_rate",
-            get(|x| x.frame_rate).unwrap_or(d.frame_rate),
-        )?,
+        frame_rate: d.frame_rate,
         contact_numerical_damping: get(|x| x.contact_numerical_damping)
             .unwrap_or(d.contact_numerical_damping),
     };

@@ -288,6 +288,7 @@ impl RigSim {
         };
         sim.set_drive_velocity(0.0);
         sim.sync();
+        sim.track_angles();
         // Gravity's potential is counted from the rig hanging at rest.
         sim.gravity_datum = (0..sim.bodies.len())
             .map(|i| -sim.chain.bodies[i].mass * sim.world.gravity.dot(sim.com(i)))
@@ -345,6 +346,9 @@ impl RigSim {
             link.joint.apply_displacement(&disp);
         }
         self.sync();
+        // The whirl angle starts afresh at the displaced position.
+        self.whirl = Unwrap::default();
+        self.track_angles();
     }
 
     /// Sets the rod's joint rates so that the rotor's centre moves at about
@@ -448,6 +452,18 @@ impl RigSim {
         self.steps += 1;
         self.read_forces();
         self.drive_torque = self.compute_drive_torque();
+        self.track_angles();
+    }
+
+    /// Unwraps the drive, spin and whirl angles (every step, so that no turn
+    /// is lost however seldom the record is sampled).
+    fn track_angles(&mut self) {
+        let top = twist_z(self.body(0).position().rotation);
+        let spin = twist_z(self.rotor().position().rotation);
+        let c = self.rotor_centre();
+        self.theta.push(top);
+        self.alpha.push(spin);
+        self.whirl.push(c.y.atan2(c.x));
     }
 
     fn read_forces(&mut self) {
@@ -625,9 +641,8 @@ impl RigSim {
         let c = self.rotor_centre();
         let v = self.rotor_centre_velocity();
         let rho = (c.x * c.x + c.y * c.y).sqrt();
-        let top_q = self.body(0).position().rotation;
         let theta_dot = self.body(0).angvel().z;
-        let theta = self.theta.push(twist_z(top_q));
+        let theta = self.theta.total;
         let q = self.rotor().position().rotation;
         let w = self.rotor().angvel();
         let axis = q * Vector::Z;
@@ -637,8 +652,8 @@ impl RigSim {
         } else {
             0.0
         };
-        let alpha = self.alpha.push(twist_z(q));
-        let whirl = self.whirl.push(c.y.atan2(c.x));
+        let alpha = self.alpha.total;
+        let whirl = self.whirl.total;
         let (rho_dot, whirl_rate) = if rho > 1e-15 {
             (
                 (c.x * v.x + c.y * v.y) / rho,

@@ -13,6 +13,7 @@
 
 pub mod chain;
 pub mod urdf;
+pub mod view;
 
 use crate::params::RomParams;
 use serde::{Deserialize, Serialize};

@@ -1,4 +1,5 @@
-//! Sinks that consume the record: CSV samples, the rig's 3-D frames, and the JSON summary.
+//! Sinks that consume the record: CSV samples, the rig's 3-D frames, the JSON
+//! summary and Rerun recordings.
 //!
 //! Files are written to a temporary name beside the target and renamed when
 //! complete, so no output is ever left half written; a sink dropped before
@@ -6,6 +7,7 @@
 
 pub mod csv;
 pub mod frames;
+pub mod rerun;
 pub mod summary;
 
 use std::fs::File;

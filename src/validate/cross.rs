@@ -48,14 +48,14 @@ fn run_rig(
     law: ContactLaw,
     omega: f64,
     duration: f64,
+    gravity: bool,
     start: impl FnOnce(&mut RigSim),
 ) -> Vec<Sample> {
-    let mut sim = RigSim::new(
-        chain,
-        law,
-        Drive::constant_speed(omega),
-        RapierSettings::default(),
-    );
+    let settings = RapierSettings {
+        gravity,
+        ..RapierSettings::default()
+    };
+    let mut sim = RigSim::new(chain, law, Drive::constant_speed(omega), settings);
     start(&mut sim);
     let every = (0.005 / sim.settings.dt).round() as usize;
     let mut out = vec![sim.sample()];
@@ -128,7 +128,7 @@ pub fn backward_whirl(
         c_p,
         friction: FrictionLaw::Switch { mu_s, mu_k },
     };
-    let rig = run_rig(chain, law, omega, duration, |sim| {
+    let rig = run_rig(chain, law, omega, duration, true, |sim| {
         sim.displace_rotor(rho, 0.0);
         sim.give_rotor_velocity(0.0, w_whirl * rho);
     });
@@ -189,7 +189,12 @@ pub fn checks(fast: bool, progress: &mut dyn FnMut(&str)) -> Vec<Check> {
         "sustained rolling contact",
     ));
     if !fast {
-        progress("cross: no contact, 20 s at 40 rpm from rest, rig and rom.exact3");
+        // Without gravity: with it, the imbalance's weight tilts the hanging
+        // disc (a moment m_b g e, rotating with the rotor) and moves its
+        // centre about 1 mm away from the imbalance, which cancels most of
+        // the centrifugal response at 40 rpm; the ROMs have no such term.
+        progress("cross: no contact, 20 s at 40 rpm, no gravity, rig and rom.exact3 (identified without gravity)");
+        let id0 = crate::reduce::identify_with(&chain, false);
         let omega = crate::scenario::rpm(40.0);
         let law = ContactLaw {
             k_p: chain.shell.stiffness,
@@ -199,15 +204,10 @@ pub fn checks(fast: bool, progress: &mut dyn FnMut(&str)) -> Vec<Check> {
                 mu_k: 0.3,
             },
         };
-        let rig = run_rig(&chain, law, omega, 20.0, |_| {});
-        let rom = run_rom(&rom_text(
-            &id,
-            40.0,
-            (0.36, 0.3),
-            0.0,
-            20.0,
-            "rho = 1e-9\nalpha_dot = 0.0",
-        ));
+        // The rig starts turning rigidly with the drive (its joint rates are
+        // relative), so the ROM starts with the rotor spinning at the drive speed.
+        let rig = run_rig(&chain, law, omega, 20.0, false, |_| {});
+        let rom = run_rom(&rom_text(&id0, 40.0, (0.36, 0.3), 0.0, 20.0, "rho = 1e-9"));
         let n = rig.len().min(rom.len());
         let pick = |s: &[Sample], f: fn(&Sample) -> f64| s[..n].iter().map(f).collect::<Vec<_>>();
         let e_rho = nrms(&pick(&rom, |s| s.rho), &pick(&rig, |s| s.rho));
@@ -215,7 +215,7 @@ pub fn checks(fast: bool, progress: &mut dyn FnMut(&str)) -> Vec<Check> {
         out.push(Check::new(
             SUITE,
             "no-contact-rho-nrms",
-            "NRMS difference of rho(t) over 20 s, 40 rpm from rest",
+            "NRMS difference of rho(t) over 20 s, 40 rpm, no gravity",
             e_rho,
             0.1,
             "the rig's rho(t)",
@@ -225,12 +225,12 @@ pub fn checks(fast: bool, progress: &mut dyn FnMut(&str)) -> Vec<Check> {
         out.push(Check::new(
             SUITE,
             "no-contact-twist-nrms",
-            "NRMS difference of the twist alpha - theta over 20 s, 40 rpm from rest",
+            "NRMS difference of the twist alpha - theta over 20 s, 40 rpm, no gravity",
             e_tw,
             0.1,
             "the rig's twist",
             Tolerance::AtMost,
-            "the drive's start excites the torsion mode (50 rad/s) in both; the rig's backward Euler damps it (zeta = omega dt / 2 = 0.25 %, 92 % of its energy gone in 20 s), the undamped ROM keeps it",
+            "both start turning rigidly with the drive, so the twist is excited only through the imbalance, which couples the whirl to the spin; the ROM's torsion is one spring on a rigid disc, the rig's a chain of 8 with the disc's tilt: 10 % is what the identified parameters (0.3 %) and one mode should give",
         ));
     }
     out
