@@ -761,7 +761,12 @@ fn rig_recording_has_every_body_of_the_multibody_and_reads_back_equal_to_samples
     cli_accepts(&rrd);
     let r = python_read(&rrd, &["/plots/rho"]);
     assert_same_rho(&r.series[0], &csv_rho(&d.join("o/samples.csv")), "rho");
-    for e in ["/rig/shell", "/rig/top_disc", "/rig/bottom_disc", "/rig/imbalance"] {
+    for e in [
+        "/rig/shell",
+        "/rig/top_disc",
+        "/rig/bottom_disc",
+        "/rig/imbalance",
+    ] {
         assert!(r.schema.contains(e), "no {e}:\n{}", r.schema);
     }
 }
