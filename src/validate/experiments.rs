@@ -112,7 +112,7 @@ pub fn checks(fast: bool, progress: &mut dyn FnMut(&str)) -> Vec<Check> {
     out.push(Check::new(
         SUITE,
         "backward-whirl-frequency-ratio",
-        "|whirl / spin| in the rig's backward whirl",
+        "magnitude of whirl / spin in the rig's backward whirl",
         backward_ratio.unwrap_or(f64::NAN),
         4.05,
         "Sec. 2.3.4: the experiment's backward-whirl frequency ratio 4.05 (theory d/(D-d) = 3.90)",
