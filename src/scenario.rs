@@ -614,13 +614,22 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
         rig_setup = Some(setup);
         p
     } else {
-        if let Some(u) = &r.urdf {
-            return Err(c.err(
-                "rig.urdf",
-                format!("\"{u}\""),
-                "a URDF rig is for model = \"rapier\"",
-            ));
-        }
+        // A ROM of a URDF rig: its parameters identified from the
+        // multibody model (`drillsim reduce`), then the overrides below.
+        let from_urdf = match &r.urdf {
+            Some(u) => {
+                if r.table.is_some() {
+                    return Err(c.err(
+                        "rig.table",
+                        "",
+                        "give either `urdf` (parameters identified from the rig) or `table`, not both",
+                    ));
+                }
+                let (_, chain) = read_urdf(&c, u, file)?;
+                Some(crate::reduce::identify(&chain).params)
+            }
+            None => None,
+        };
         if let Some(n) = r.segments {
             return Err(c.err(
                 "rig.segments",
@@ -631,8 +640,9 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
         if raw.rapier.is_some() {
             return Err(c.err("rapier", "", "the [rapier] table is for model = \"rapier\""));
         }
-        let base = match &r.table {
-            Some(name) => table(name).map(|t| t.params).ok_or_else(|| {
+        let base = match (&r.table, from_urdf) {
+            (_, Some(p)) => p,
+            (Some(name), None) => table(name).map(|t| t.params).ok_or_else(|| {
                 let names: Vec<_> = TABLES.iter().map(|t| t.name).collect();
                 c.err(
                     "rig.table",
@@ -640,7 +650,7 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
                     format!("unknown table; shipped: {}", names.join(", ")),
                 )
             })?,
-            None => crate::params::TABLE_3_3.params,
+            (None, None) => crate::params::TABLE_3_3.params,
         };
         let mut p = base;
         let set = |slot: &mut f64,
@@ -1133,6 +1143,38 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioErr
     })
 }
 
+/// Reads the URDF a scenario names: the path as given (relative to the
+/// current folder), else beside the scenario; `models/lab-rig.urdf` is also
+/// built in. Returns where it came from and the chain.
+fn read_urdf(c: &Checker<'_>, u: &str, file: &str) -> Result<(String, Chain), ScenarioError> {
+    let refused = |e: crate::rig::urdf::UrdfError| {
+        c.err("rig.urdf", format!("\"{u}\""), format!("refused: {e}"))
+    };
+    let given = Path::new(u);
+    let beside = Path::new(file).parent().map(|d| d.join(u));
+    let path = if given.is_absolute() || given.exists() {
+        given.to_path_buf()
+    } else {
+        match beside {
+            Some(b) if b.exists() => b,
+            _ if u == "models/lab-rig.urdf" => {
+                let name = "<embedded models/lab-rig.urdf>";
+                let chain = crate::rig::urdf::read_str(LAB_RIG_URDF, name).map_err(refused)?;
+                return Ok((name.into(), chain));
+            }
+            _ => {
+                return Err(c.err(
+                    "rig.urdf",
+                    format!("\"{u}\""),
+                    "no such file (looked in the current folder and beside the scenario)",
+                ))
+            }
+        }
+    };
+    let chain = crate::rig::urdf::read(&path).map_err(refused)?;
+    Ok((path.display().to_string(), chain))
+}
+
 /// The multibody rig of a `rapier` scenario and its lumped parameters.
 fn rapier_rig(
     c: &Checker<'_>,
@@ -1165,36 +1207,6 @@ fn rapier_rig(
     }
     let (source, chain) = match &r.urdf {
         Some(u) => {
-            let given = Path::new(u);
-            let beside = Path::new(file).parent().map(|d| d.join(u));
-            let path =
-                if given.is_absolute() || given.exists() {
-                    given.to_path_buf()
-                } else {
-                    match beside {
-                        Some(b) if b.exists() => b,
-                        _ if u == "models/lab-rig.urdf" => {
-                            let chain = crate::rig::urdf::read_str(
-                                LAB_RIG_URDF,
-                                "<embedded models/lab-rig.urdf>",
-                            )
-                            .map_err(|e| {
-                                c.err("rig.urdf", format!("\"{u}\""), format!("refused: {e}"))
-                            })?;
-                            return finish_rapier(
-                                c,
-                                raw,
-                                "<embedded models/lab-rig.urdf>".into(),
-                                chain,
-                            );
-                        }
-                        _ => return Err(c.err(
-                            "rig.urdf",
-                            format!("\"{u}\""),
-                            "no such file (looked in the current folder and beside the scenario)",
-                        )),
-                    }
-                };
             if r.segments.is_some() || r.rho0.is_some() {
                 return Err(c.err(
                     if r.segments.is_some() { "rig.segments" } else { "rig.rho0" },
@@ -1202,9 +1214,7 @@ fn rapier_rig(
                     "the URDF fixes the rod's discretization and shape; write a new one with `drillsim model`",
                 ));
             }
-            let chain = crate::rig::urdf::read(&path)
-                .map_err(|e| c.err("rig.urdf", format!("\"{u}\""), format!("refused: {e}")))?;
-            (path.display().to_string(), chain)
+            read_urdf(c, u, file)?
         }
         None => {
             let mut rig = Rig::lab();

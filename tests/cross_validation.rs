@@ -36,3 +36,38 @@ fn backward_whirl_of_the_exact_rom_matches_the_rig() {
     assert!((r_rom / r_rig - 1.0).abs() < 0.05, "whirl ratio");
     assert!((f_rom / f_rig - 1.0).abs() < 0.05, "mean normal force");
 }
+
+/// A ROM scenario can take its parameters from a URDF rig: identified from
+/// the multibody model, they match beam theory (the tensioned cantilever on
+/// the hanging rotor's weight, within the 2 % the rod's own weight adds; GJ/L).
+#[test]
+fn rom_scenario_with_a_urdf_rig_uses_identified_parameters() {
+    let text = r#"schema = 1
+model = "rom.exact3"
+duration = 1.0
+[rig]
+urdf = "models/lab-rig.urdf"
+[contact]
+pair = "rubber-aluminium"
+[drive]
+speed_rpm = 40.0
+[initial]
+rho = 0.001
+"#;
+    let sc = drillsim::scenario::parse(text, "urdf-rom.toml", "urdf-rom").unwrap();
+    let rig = Rig::lab();
+    let p = sc.params;
+    let t = (rig.hanging_mass() + 0.5 * rig.rod_mass() / rig.rod.segments as f64)
+        * drillsim::rig::GRAVITY;
+    let k = (t / rig.ei()).sqrt();
+    let l = rig.rod.length;
+    let tensioned = t * k / (k * l - (k * l).tanh());
+    eprintln!("identified K_r {:.4} N/m vs tensioned cantilever {tensioned:.4}; K_tor {:.5} vs GJ/L {:.5}", p.k_r, p.k_tor, rig.torsional_stiffness());
+    assert!((p.k_r / tensioned - 1.0).abs() < 0.02);
+    assert!((p.k_tor / rig.torsional_stiffness() - 1.0).abs() < 0.005);
+    assert_eq!(p.m_b, rig.imbalance.mass);
+    assert!((p.shell_diameter - rig.shell.inner_diameter).abs() < 1e-15);
+    let mut m = drillsim::record::Memory::default();
+    drillsim::run::run_into(&sc, &mut m).unwrap();
+    assert_eq!(m.outcome, Some(drillsim::record::Outcome::Completed));
+}
