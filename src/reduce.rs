@@ -142,15 +142,25 @@ pub fn lateral_frequency(chain: &Chain, gravity: bool) -> f64 {
         s.rotor_centre().x
     };
     sim.displace_rotor(x_rest + 0.005, 0.0);
-    let mut crossings = Vec::new();
-    let mut last = sim.rotor_centre().x - x_rest;
+    let mut series = Vec::new();
     for _ in 0..((3.5 / dt) as usize) {
         sim.step();
-        let x = sim.rotor_centre().x - x_rest;
-        if last < 0.0 && x >= 0.0 {
-            crossings.push(sim.t - dt * x / (x - last));
+        series.push((sim.t, sim.rotor_centre().x - x_rest));
+    }
+    angular_frequency(&series, 0.0)
+}
+
+/// Angular frequency of a free vibration `(t, x)` about `mean`, from the
+/// mean spacing of its upward zero crossings (linearly interpolated); NaN
+/// with fewer than two crossings \[rad/s\].
+pub fn angular_frequency(series: &[(f64, f64)], mean: f64) -> f64 {
+    let mut crossings = Vec::new();
+    for w in series.windows(2) {
+        let ((t0, a), (t1, b)) = (w[0], w[1]);
+        let (a, b) = (a - mean, b - mean);
+        if a < 0.0 && b >= 0.0 {
+            crossings.push(t0 + (t1 - t0) * (-a) / (b - a));
         }
-        last = x;
     }
     if crossings.len() < 2 {
         return f64::NAN;
@@ -174,9 +184,6 @@ pub fn torsional_frequency(chain: &Chain) -> f64 {
         settings,
     );
     sim.add_rotor_torque(Vector::new(0.0, 0.0, 0.02));
-    let mut crossings = Vec::new();
-    let mut last = 0.0;
-    let mut mean = 0.0;
     let n = (0.6 / dt) as usize;
     let mut series = Vec::with_capacity(n);
     for k in 0..n {
@@ -186,21 +193,8 @@ pub fn torsional_frequency(chain: &Chain) -> f64 {
         sim.step();
         series.push((sim.t, sim.sample().alpha));
     }
-    for (_, a) in &series {
-        mean += a / n as f64;
-    }
-    for (i, (t, a)) in series.iter().enumerate() {
-        let x = a - mean;
-        if i > 0 && last < 0.0 && x >= 0.0 {
-            crossings.push(t - dt * x / (x - last));
-        }
-        last = x;
-    }
-    if crossings.len() < 2 {
-        return f64::NAN;
-    }
-    let period = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
-    std::f64::consts::TAU / period
+    let mean = series.iter().map(|(_, a)| a).sum::<f64>() / n as f64;
+    angular_frequency(&series, mean)
 }
 
 /// Identifies the ROM parameters of a chain.
