@@ -353,7 +353,7 @@ fn main() -> ExitCode {
                 return ExitCode::from(2);
             }
             let start = std::time::Instant::now();
-            let checks = drillsim::validate::run(&suite, fast, &mut |msg| {
+            let checks = drillsim::validate::run(&suite, fast, Some(&out), &mut |msg| {
                 eprintln!("[{:>6.1} s] {msg}", start.elapsed().as_secs_f64())
             });
             let command = format!(

@@ -3,7 +3,7 @@
 
 #[test]
 fn fast_validation_subset_passes() {
-    let checks = drillsim::validate::run("all", true, &mut |_| {});
+    let checks = drillsim::validate::run("all", true, None, &mut |_| {});
     assert!(checks.len() >= 10, "{} checks", checks.len());
     for c in &checks {
         eprintln!(

@@ -6,8 +6,10 @@
 //! `NAME.tmp.png` and renamed when complete, so no half-drawn file is left.
 //!
 //! - [`sweep`]: characteristic diagram, extreme-value band, phase map;
-//! - [`run`]: one run's orbit, rho(t), phase portrait and spectra.
+//! - [`run`]: one run's orbit, rho(t), phase portrait and spectra;
+//! - [`overlay`]: several records of one quantity on one time axis.
 
+pub mod overlay;
 pub mod run;
 pub mod sweep;
 

@@ -19,7 +19,8 @@ use std::path::Path;
 const BLUE_: RGBColor = RGBColor(31, 119, 180);
 const RED_: RGBColor = RGBColor(214, 39, 40);
 
-fn range(xs: impl Iterator<Item = f64>) -> (f64, f64) {
+/// The padded range of some values (0..1 when there are none).
+pub fn range(xs: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
         (a.min(x), b.max(x))
     });

@@ -8,6 +8,7 @@ use crate::record::{Memory, Sample};
 use crate::reduce::Identified;
 use crate::rig::chain::Chain;
 use crate::rom::engine::Drive;
+use std::path::Path;
 
 const SUITE: &str = "cross";
 
@@ -105,13 +106,28 @@ pub fn nrms(a: &[f64], b: &[f64]) -> f64 {
 
 /// The backward-whirl comparison: both engines started rolling backward on
 /// the wall at `rpm` with rubber-rubber friction and a little contact damping.
-/// Returns (rig, ROM).
+/// Returns the metrics after the first third of the run, (rig, ROM).
 pub fn backward_whirl(
     chain: &Chain,
     id: &Identified,
     rpm: f64,
     duration: f64,
 ) -> (WhirlMetrics, WhirlMetrics) {
+    let (rig, rom, _) = backward_whirl_runs(chain, id, rpm, duration);
+    let third = |s: &[Sample]| s.len() / 3;
+    (
+        whirl_metrics(&rig[third(&rig)..]),
+        whirl_metrics(&rom[third(&rom)..]),
+    )
+}
+
+/// The two records of [`backward_whirl`] (rig, ROM) and the ROM's scenario text.
+pub fn backward_whirl_runs(
+    chain: &Chain,
+    id: &Identified,
+    rpm: f64,
+    duration: f64,
+) -> (Vec<Sample>, Vec<Sample>, String) {
     let omega = crate::scenario::rpm(rpm);
     let d = 2.0 * chain.rotor.radius;
     let dd = 2.0 * chain.shell.inner_radius;
@@ -132,7 +148,7 @@ pub fn backward_whirl(
         sim.displace_rotor(rho, 0.0);
         sim.give_rotor_velocity(0.0, w_whirl * rho);
     });
-    let rom = run_rom(&rom_text(
+    let text = rom_text(
         id,
         rpm,
         (mu_s, mu_k),
@@ -142,22 +158,88 @@ pub fn backward_whirl(
             "rho = {rho:?}\nphi_dot = {:?}\nalpha_dot = {omega:?}",
             w_whirl - omega
         ),
-    ));
-    let third = |s: &[Sample]| s.len() / 3;
-    (
-        whirl_metrics(&rig[third(&rig)..]),
-        whirl_metrics(&rom[third(&rom)..]),
-    )
+    );
+    let rom = run_rom(&text);
+    (rig, rom, text)
 }
 
-/// The cross checks.
-pub fn checks(fast: bool, progress: &mut dyn FnMut(&str)) -> Vec<Check> {
+/// Writes the comparison's figures and one Rerun recording (`validation.rrd`)
+/// with the ROM under `/rom/...` and the rig under `/rapier/...` on one timeline.
+fn write_outputs(
+    dir: &Path,
+    rig: &[Sample],
+    rom: &[Sample],
+    rom_text: &str,
+) -> std::io::Result<()> {
+    use crate::plot::overlay::overlay;
+    use crate::record::Sink;
+    let runs: [(&str, &[Sample]); 2] = [("rom.exact3 (identified)", rom), ("rig (Rapier)", rig)];
+    let title = "backward whirl at 73.8 rpm";
+    overlay(
+        dir,
+        "backward-whirl-rho",
+        &format!("{title}: rho"),
+        "rho [m]",
+        &runs,
+        |s| s.rho,
+    )?;
+    overlay(
+        dir,
+        "backward-whirl-normal-force",
+        &format!("{title}: normal force"),
+        "F_n [N]",
+        &runs,
+        |s| s.f_n,
+    )?;
+    overlay(
+        dir,
+        "backward-whirl-whirl",
+        &format!("{title}: whirl angle"),
+        "whirl [rad]",
+        &runs,
+        |s| s.whirl,
+    )?;
+    let file = dir.join("validation.rrd");
+    let dest = crate::sink::rerun::target::Destination::File(file.clone());
+    let labels = ["rom".to_string(), "rapier".to_string()];
+    let (rec, _) = crate::sink::rerun::Recording::open(&dest, &file, &labels, "validation")
+        .map_err(|e| std::io::Error::other(e.to_string()))?;
+    let rom_sc = crate::scenario::parse(rom_text, "<identified rom>", "rom")
+        .map_err(|e| std::io::Error::other(e.to_string()))?;
+    let rig_sc = crate::scenario::default_scenario();
+    for (k, (sc, samples)) in [(&rom_sc, rom), (&rig_sc, rig)].into_iter().enumerate() {
+        let mut sink = rec.sink(k, sc, sc.frame_rate)?;
+        for s in samples {
+            sink.sample(s)?;
+        }
+        sink.finish(&crate::record::Outcome::Completed)?;
+    }
+    rec.close()?;
+    Ok(())
+}
+
+/// The cross checks; with `outputs`, the figures and the recording of the
+/// backward-whirl comparison go there.
+pub fn checks(fast: bool, outputs: Option<&Path>, progress: &mut dyn FnMut(&str)) -> Vec<Check> {
     let mut out = Vec::new();
     let chain = crate::rig::urdf::chain_of(&crate::rig::Rig::lab());
     progress("cross: identifying the ROM from the rig (static tests)");
     let id = crate::reduce::identify(&chain);
     progress("cross: sustained backward whirl, rig and rom.exact3");
-    let (rig, rom) = backward_whirl(&chain, &id, 73.8, if fast { 2.0 } else { 3.0 });
+    let (rig_s, rom_s, rom_scenario) =
+        backward_whirl_runs(&chain, &id, 73.8, if fast { 2.0 } else { 3.0 });
+    if let Some(dir) = outputs {
+        if let Err(e) = write_outputs(dir, &rig_s, &rom_s, &rom_scenario) {
+            progress(&format!(
+                "cross: could not write the figures or the recording: {e}"
+            ));
+        }
+    }
+    let third = |s: &[Sample]| s.len() / 3;
+    let (rig, rom) = (
+        whirl_metrics(&rig_s[third(&rig_s)..]),
+        whirl_metrics(&rom_s[third(&rom_s)..]),
+    );
     out.push(Check::new(
         SUITE,
         "backward-whirl-ratio",

@@ -142,15 +142,21 @@ pub fn verdict(measured: f64, reference: f64, tol: Tolerance) -> Verdict {
 pub const SUITES: [&str; 3] = ["theory", "cross", "experiments"];
 
 /// Runs a suite (`all`, or one of [`SUITES`]); `fast` keeps the cheap checks.
+/// Figures and the comparison's Rerun recording go to `outputs` when given.
 /// Progress goes to `progress` (one line per check group).
-pub fn run(suite: &str, fast: bool, progress: &mut dyn FnMut(&str)) -> Vec<Check> {
+pub fn run(
+    suite: &str,
+    fast: bool,
+    outputs: Option<&std::path::Path>,
+    progress: &mut dyn FnMut(&str),
+) -> Vec<Check> {
     let mut out = Vec::new();
     let all = suite == "all";
     if all || suite == "theory" {
         out.extend(theory::checks(fast, progress));
     }
     if all || suite == "cross" {
-        out.extend(cross::checks(fast, progress));
+        out.extend(cross::checks(fast, outputs, progress));
     }
     if all || suite == "experiments" {
         out.extend(experiments::checks(fast, progress));
