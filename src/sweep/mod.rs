@@ -268,8 +268,23 @@ fn point_path(dir: &Path, index: usize) -> PathBuf {
 pub fn read_point(dir: &Path, p: &Point) -> Option<PointResult> {
     let bytes = std::fs::read(point_path(dir, p.index)).ok()?;
     let r: PointResult = serde_json::from_slice(&bytes).ok()?;
-    (r.index == p.index && r.scenario_hash == p.scenario.hash() && r.values == p.values)
-        .then_some(r)
+    (r.index == p.index
+        && r.scenario_hash == p.scenario.hash()
+        && same_values(&r.values, &p.values))
+    .then_some(r)
+}
+
+/// Axis values equal up to the last bit or two that a JSON round trip may
+/// change (serde_json's default float parser is not exact; the scenario
+/// hash already pins the values as written).
+fn same_values(a: &[AxisValue], b: &[AxisValue]) -> bool {
+    a.len() == b.len()
+        && a.iter().zip(b).all(|(x, y)| match (x, y) {
+            (AxisValue::Number(u), AxisValue::Number(v)) => {
+                (u - v).abs() <= 4.0 * f64::EPSILON * u.abs().max(v.abs())
+            }
+            _ => x == y,
+        })
 }
 
 fn write_point(dir: &Path, r: &PointResult) -> std::io::Result<()> {
@@ -450,4 +465,25 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(SweepReport, Vec<usize>), 
         .collect();
     report.wall_time = start.elapsed().as_secs_f64();
     Ok((report, missing))
+}
+
+#[cfg(test)]
+mod value_tests {
+    use super::*;
+
+    #[test]
+    fn point_values_survive_a_json_round_trip() {
+        // 10 + 140 * 10 / 15: serde_json's default parser reads it back one
+        // ulp off, which made such points look missing and redone forever.
+        for i in 0..16 {
+            let v = vec![AxisValue::Number(10.0 + 140.0 * i as f64 / 15.0)];
+            let back: Vec<AxisValue> =
+                serde_json::from_str(&serde_json::to_string(&v).unwrap()).unwrap();
+            assert!(same_values(&v, &back), "{v:?} vs {back:?}");
+        }
+        assert!(!same_values(
+            &[AxisValue::Number(1.0)],
+            &[AxisValue::Number(1.0 + 1e-9)]
+        ));
+    }
 }
