@@ -120,8 +120,8 @@ enum Command {
     /// the rig against the experiments. Prints a table, writes
     /// validation.md and validation.json; exit code 1 if a check fails.
     Validate {
-        /// Suite: all, theory, cross, experiments.
-        #[arg(default_value = "all", value_parser = ["all", "theory", "cross", "experiments"])]
+        /// Suite: all, theory, cross, experiments, dissertation.
+        #[arg(default_value = "all", value_parser = ["all", "theory", "cross", "experiments", "dissertation"])]
         suite: String,
         /// Output folder.
         #[arg(long, value_name = "DIR", default_value = "out/validation")]

@@ -10,13 +10,16 @@
 //!   rolling backward-whirl ratio;
 //! - [`cross`]: the exact ROM (parameters identified from the rig) against
 //!   the rig, without contact and in sustained backward whirl;
-//! - [`experiments`]: the rig against the observations of Ch. 2 and Fig. 4.1.
+//! - [`experiments`]: the rig against the observations of Ch. 2 and Fig. 4.1;
+//! - [`dissertation`]: the dissertation's statements about its own ROM
+//!   results (Sec. 3.3.3, Fig. 3.12).
 //!
 //! `fast` runs the subset that `cargo test --release` uses (the cheap ROM
 //! checks and the short rig runs); the full suite is the documented command,
 //! its last output in `docs/validation.md`.
 
 pub mod cross;
+pub mod dissertation;
 pub mod experiments;
 pub mod theory;
 
@@ -139,7 +142,7 @@ pub fn verdict(measured: f64, reference: f64, tol: Tolerance) -> Verdict {
 }
 
 /// The suites by name.
-pub const SUITES: [&str; 3] = ["theory", "cross", "experiments"];
+pub const SUITES: [&str; 4] = ["theory", "cross", "experiments", "dissertation"];
 
 /// Runs a suite (`all`, or one of [`SUITES`]); `fast` keeps the cheap checks.
 /// Figures and the comparison's Rerun recording go to `outputs` when given.
@@ -160,6 +163,9 @@ pub fn run(
     }
     if all || suite == "experiments" {
         out.extend(experiments::checks(fast, progress));
+    }
+    if all || suite == "dissertation" {
+        out.extend(dissertation::checks(progress));
     }
     out
 }
