@@ -23,8 +23,9 @@ struct Cli {
 enum Command {
     /// Run scenarios and write samples.csv and summary.json for each.
     ///
-    /// Without SCENARIO, runs the embedded default: the lab rig of Table 3.3
-    /// with 28 g at e = 0.0635 m, 55.6 rpm, mu = 0.3, 60 s. With several
+    /// Without SCENARIO, runs the embedded default: the lab rig (Sec. 2.1,
+    /// Table 3.3) as a multibody in Rapier, 28 g at e = 0.0635 m,
+    /// rubber-aluminium, run up from 50 to 73.8 rpm, 20 s. With several
     /// scenarios each run goes to DIR/<name> and one recording (--rerun)
     /// holds them all under their names, on one timeline.
     /// Exit code 0: completed; 1: a simulation diverged (the samples up to

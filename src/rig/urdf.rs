@@ -1,4 +1,4 @@
-//! The rig as URDF: a writer ([`write`], from a [`Rig`]) and a reader
+//! The rig as URDF: a writer ([`write()`], from a [`Rig`]) and a reader
 //! ([`read`], to a [`Chain`]).
 //!
 //! # The file
