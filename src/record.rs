@@ -5,8 +5,9 @@
 use crate::contact::ContactState;
 use serde::Serialize;
 
-/// One sample of the rotor's motion, in the shell frame.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+/// One sample of the rotor's motion, in the shell frame (`Default`: all
+/// zero, free).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct Sample {
     /// Time \[s\].
     pub t: f64,

@@ -629,7 +629,6 @@ fn connect_streams_to_a_running_viewer() {
 /// (every segment, at most the frame rate) and does not reconstruct a rod.
 #[test]
 fn engine_frames_are_drawn_as_sent() {
-    use drillsim::contact::ContactState;
     use drillsim::record::{Cylinder, Outcome, Pose, RigFrame, RigGeometry, Sample, Sink};
     use drillsim::sink::rerun::target::Destination;
     use drillsim::sink::rerun::Recording;
@@ -675,25 +674,9 @@ fn engine_frames_are_drawn_as_sent() {
             let s = Sample {
                 t,
                 x: t,
-                y: 0.0,
                 rho: t,
                 rho_dot: 1.0,
-                whirl: 0.0,
-                whirl_rate: 0.0,
-                theta: 0.0,
-                theta_dot: 0.0,
-                phi: 0.0,
-                phi_dot: 0.0,
-                alpha: 0.0,
-                alpha_dot: 0.0,
-                psi: 0.0,
-                psi_dot: 0.0,
-                f_n: 0.0,
-                f_t: 0.0,
-                v_rel: 0.0,
-                state: ContactState::Free,
-                drive_torque: 0.0,
-                energy: 0.0,
+                ..Sample::default()
             };
             sink.sample(&s).unwrap();
         }

@@ -134,26 +134,7 @@ pub(crate) mod synth {
     pub fn blank(t: f64) -> Sample {
         Sample {
             t,
-            x: 0.0,
-            y: 0.0,
-            rho: 0.0,
-            rho_dot: 0.0,
-            whirl: 0.0,
-            whirl_rate: 0.0,
-            theta: 0.0,
-            theta_dot: 0.0,
-            phi: 0.0,
-            phi_dot: 0.0,
-            alpha: 0.0,
-            alpha_dot: 0.0,
-            psi: 0.0,
-            psi_dot: 0.0,
-            f_n: 0.0,
-            f_t: 0.0,
-            v_rel: 0.0,
-            state: ContactState::Free,
-            drive_torque: 0.0,
-            energy: 0.0,
+            ..Sample::default()
         }
     }
 

@@ -148,27 +148,10 @@ mod tests {
         let p = crate::params::table("table-3.3").unwrap().params;
         let g = RigGeometry::rom(&p);
         let s = Sample {
-            t: 0.0,
             x: 0.012,
             y: -0.007,
-            rho: 0.0,
-            rho_dot: 0.0,
-            whirl: 0.0,
-            whirl_rate: 0.0,
-            theta: 0.0,
-            theta_dot: 0.0,
-            phi: 0.0,
-            phi_dot: 0.0,
             alpha: 1.0,
-            alpha_dot: 0.0,
-            psi: 0.0,
-            psi_dot: 0.0,
-            f_n: 0.0,
-            f_t: 0.0,
-            v_rel: 0.0,
-            state: ContactState::Free,
-            drive_torque: 0.0,
-            energy: 0.0,
+            ..Sample::default()
         };
         let f = rom_frame(&s, &g, p.e);
         let seg = f.segments[0];
