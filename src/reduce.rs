@@ -67,6 +67,17 @@ fn frictionless(chain: &Chain) -> ContactLaw {
     }
 }
 
+/// The rig with its top disc held still and a frictionless shell: the
+/// set-up of every identification test.
+fn held(chain: &Chain, settings: RapierSettings) -> RigSim {
+    RigSim::new(
+        chain,
+        frictionless(chain),
+        Drive::constant_speed(0.0),
+        settings,
+    )
+}
+
 /// Static lateral stiffness at the rotor's centre: a small force along x,
 /// the rod damped until it settles (20 s at dt = 1e-3) \[N/m\].
 pub fn static_lateral_stiffness(chain: &Chain, gravity: bool) -> f64 {
@@ -76,7 +87,7 @@ pub fn static_lateral_stiffness(chain: &Chain, gravity: bool) -> f64 {
         ..RapierSettings::default()
     };
     let c = damped(chain);
-    let mut sim = RigSim::new(&c, frictionless(&c), Drive::constant_speed(0.0), settings);
+    let mut sim = held(&c, settings);
     // Settle first (the imbalance bends a hanging rod a little), then load.
     for _ in 0..5000 {
         sim.step();
@@ -98,7 +109,7 @@ pub fn static_torsional_stiffness(chain: &Chain) -> f64 {
         ..RapierSettings::default()
     };
     let c = damped(chain);
-    let mut sim = RigSim::new(&c, frictionless(&c), Drive::constant_speed(0.0), settings);
+    let mut sim = held(&c, settings);
     let a0 = sim.sample().alpha;
     let tq = 0.05;
     sim.add_rotor_torque(Vector::new(0.0, 0.0, tq));
@@ -118,19 +129,12 @@ pub fn lateral_frequency(chain: &Chain, gravity: bool) -> f64 {
         gravity,
         ..RapierSettings::default()
     };
-    let mut sim = RigSim::new(
-        chain,
-        frictionless(chain),
-        Drive::constant_speed(0.0),
-        settings,
-    );
+    let mut sim = held(chain, settings);
     // Settle the static sag of the imbalance first (damped copy), then swing.
     let x_rest = {
         let c = damped(chain);
-        let mut s = RigSim::new(
+        let mut s = held(
             &c,
-            frictionless(&c),
-            Drive::constant_speed(0.0),
             RapierSettings {
                 dt: 1e-3,
                 ..settings
@@ -177,12 +181,7 @@ pub fn torsional_frequency(chain: &Chain) -> f64 {
         dt,
         ..RapierSettings::default()
     };
-    let mut sim = RigSim::new(
-        chain,
-        frictionless(chain),
-        Drive::constant_speed(0.0),
-        settings,
-    );
+    let mut sim = held(chain, settings);
     sim.add_rotor_torque(Vector::new(0.0, 0.0, 0.02));
     let n = (0.6 / dt) as usize;
     let mut series = Vec::with_capacity(n);

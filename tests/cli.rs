@@ -126,6 +126,11 @@ fn run_file(name: &str, text: &str) -> (PathBuf, std::process::Output) {
     (d, out)
 }
 
+/// The summary.json a run wrote into `DIR/o`.
+fn read_summary(d: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(d.join("o/summary.json")).unwrap()).unwrap()
+}
+
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
@@ -148,8 +153,7 @@ fn run_writes_samples_and_summary() {
     assert_eq!(header[0], "t");
     assert_eq!(rows.len(), 401, "2 s at 200 samples/s plus t = 0");
     assert!(rows.iter().all(|r| r.len() == header.len()));
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("o/summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value = read_summary(&d);
     assert_eq!(summary["model"], "rom.liao4");
     assert_eq!(summary["run"]["outcome"]["status"], "completed");
     assert!(summary["statistics"]["rho_max"].as_f64().unwrap() > 0.0);
@@ -201,8 +205,7 @@ sample_rate = 1000.0
         rows.iter().all(|r| r.len() == header.len()),
         "every row whole"
     );
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("o/summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value = read_summary(&d);
     assert_eq!(summary["run"]["outcome"]["status"], "diverged");
 }
 
@@ -357,8 +360,7 @@ fn rig_run_writes_samples_frames_and_summary() {
     let z = fh.iter().position(|c| c == "bottom_disc_z").unwrap();
     let z0: f64 = frames[0][z].parse().unwrap();
     assert!((z0 + 0.885).abs() < 1e-9, "{z0}");
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("o/summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value = read_summary(&d);
     assert_eq!(summary["model"], "rapier");
     assert_eq!(summary["run"]["outcome"]["status"], "completed");
 }
@@ -383,7 +385,6 @@ fn rig_penetrating_the_shell_stops_with_the_samples_kept() {
         rows.iter().all(|r| r.len() == header.len()),
         "every row whole"
     );
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("o/summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value = read_summary(&d);
     assert_eq!(summary["run"]["outcome"]["status"], "diverged");
 }
