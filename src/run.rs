@@ -24,6 +24,10 @@ pub struct RunReport {
     pub stats: RunStats,
     /// Wall-clock time of the integration \[s\].
     pub wall_time: f64,
+    /// The multibody's final state (rig runs that completed), from which a
+    /// quasi-static sweep goes on.
+    #[serde(skip)]
+    pub final_rig: Option<crate::rapier::RigState>,
 }
 
 fn system<L: Lagrangian<N>, const N: usize>(
@@ -60,6 +64,7 @@ fn go<L: Lagrangian<N>, const N: usize>(
 pub fn run_into(sc: &Scenario, sink: &mut dyn Sink) -> std::io::Result<RunReport> {
     let start = std::time::Instant::now();
     let p = sc.params;
+    let mut final_rig = None;
     let (stats, outcome) = match sc.model {
         ModelKind::Melakhessou4 => go(
             &system(
@@ -94,18 +99,32 @@ pub fn run_into(sc: &Scenario, sink: &mut dyn Sink) -> std::io::Result<RunReport
                 ..setup.settings
             };
             let mut sim = RigSim::new(&setup.chain, sc.law, sc.drive, settings);
-            let (r, phi) = (sc.initial.rho, sc.initial.phi);
-            let rest = setup.chain.rom_params().rho0;
-            if (r - rest).abs() > 0.0 || phi != 0.0 {
-                sim.displace_rotor(r * phi.cos() - rest, r * phi.sin());
+            if let Some(state) = &setup.start {
+                sim.set_state(state).map_err(|e| {
+                    std::io::Error::new(
+                        std::io::ErrorKind::InvalidInput,
+                        format!("cannot start the rig from the given state: {e}"),
+                    )
+                })?;
+            } else {
+                let (r, phi) = (sc.initial.rho, sc.initial.phi);
+                let rest = setup.chain.rom_params().rho0;
+                if (r - rest).abs() > 0.0 || phi != 0.0 {
+                    sim.displace_rotor(r * phi.cos() - rest, r * phi.sin());
+                }
             }
-            rapier::simulate(&mut sim, sc.duration, sc.sample_rate, sink)?
+            let (stats, outcome) = rapier::simulate(&mut sim, sc.duration, sc.sample_rate, sink)?;
+            if outcome == Outcome::Completed {
+                final_rig = Some(sim.state());
+            }
+            (stats, outcome)
         }
     };
     Ok(RunReport {
         outcome,
         stats,
         wall_time: start.elapsed().as_secs_f64(),
+        final_rig,
     })
 }
 

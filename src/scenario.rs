@@ -204,6 +204,9 @@ pub struct RigSetup {
     pub chain: Chain,
     /// Fixed-step settings.
     pub settings: RapierSettings,
+    /// Where the run starts instead of `[initial]`: the final state of a
+    /// previous run of the same rig (a quasi-static sweep), if any.
+    pub start: Option<Box<crate::rapier::RigState>>,
 }
 
 /// How the runs of a sweep start.
@@ -274,6 +277,15 @@ impl Scenario {
             sc.initial.theta_dot = w;
         }
         sc
+    }
+
+    /// The same rig scenario started from the multibody state `state` (a
+    /// quasi-static sweep's next speed on the rig; see
+    /// [`crate::rapier::RigSim::set_state`]). `None` for a ROM scenario.
+    pub fn starting_from_rig(&self, state: crate::rapier::RigState) -> Option<Scenario> {
+        let mut sc = self.clone();
+        sc.rig.as_mut()?.start = Some(Box::new(state));
+        Some(sc)
     }
 
     /// FNV-1a 64-bit hash of the scenario text, as 16 hex digits.
@@ -1326,6 +1338,7 @@ fn finish_rapier(
             source,
             chain,
             settings,
+            start: None,
         },
         p,
     ))

@@ -512,3 +512,68 @@ fn convergence_with_the_number_of_segments() {
         );
     }
 }
+
+/// A rig restored from a snapshot goes on as the rig it was taken from:
+/// the snapshot holds the whole multibody state, not only the rotor's.
+fn restored_run_deviation(push: f64, mu: f64) -> (f64, f64) {
+    let rig = Rig::lab();
+    let chain = chain_of(&rig);
+    let drive = Drive::constant_speed(60.0 * std::f64::consts::TAU / 60.0);
+    let settings = RapierSettings::default();
+    let mut a = RigSim::new(&chain, law(&rig, mu, mu), drive, settings);
+    a.displace_rotor(push, 0.0);
+    a.give_rotor_velocity(0.0, 0.05);
+    for _ in 0..3000 {
+        a.step();
+    }
+    let state = a.state();
+    let mut b = RigSim::new(&chain, law(&rig, mu, mu), drive, settings);
+    b.set_state(&state).unwrap();
+    let (mut dev, mut amp) = (0.0f64, 0.0f64);
+    for _ in 0..3000 {
+        a.step();
+        b.step();
+        let (sa, sb) = (a.sample(), b.sample());
+        dev = dev.max((sa.x - sb.x).hypot(sa.y - sb.y));
+        dev = dev.max((sa.alpha - sb.alpha).abs() * chain.rotor.radius);
+        amp = amp.max(sa.rho);
+    }
+    println!("push {push} m: max rho {amp:.6} m, deviation after the restore {dev:.3e} m");
+    (dev, amp)
+}
+
+#[test]
+fn a_restored_snapshot_goes_on_as_the_original_run() {
+    // Free whirl: the restored run repeats the original to rounding (the
+    // ball joints' rotations pass through their rotation vectors).
+    let (dev, amp) = restored_run_deviation(0.005, 0.3);
+    assert!(amp > 0.004, "the rotor whirls: max rho {amp}");
+    assert!(dev < 1e-9 * amp.max(1.0), "free: deviation {dev} m");
+    // In contact: the only difference is the contact solver's warm start
+    // on the first step after the restore.
+    let (dev, amp) = restored_run_deviation(0.0205, 0.3);
+    assert!(amp > 0.0196, "the rotor touches: max rho {amp}");
+    assert!(dev < 1e-9, "in contact: deviation {dev} m");
+}
+
+#[test]
+fn a_state_of_another_rig_is_refused() {
+    let rig = Rig::lab();
+    let mut other = rig.clone();
+    other.rod.segments = 4;
+    let s = RigSim::new(
+        &chain_of(&other),
+        law(&rig, 0.3, 0.3),
+        held(),
+        settings(1e-4, true),
+    )
+    .state();
+    let mut sim = RigSim::new(
+        &chain_of(&rig),
+        law(&rig, 0.3, 0.3),
+        held(),
+        settings(1e-4, true),
+    );
+    let err = sim.set_state(&s).unwrap_err();
+    assert!(err.contains("joints"), "{err}");
+}

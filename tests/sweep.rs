@@ -359,3 +359,64 @@ fn ranges_and_lists_expand_to_the_values_asked_for() {
         }
     );
 }
+
+#[test]
+fn a_quasi_static_rig_sweep_hands_the_whole_multibody_state_on() {
+    let text = r#"schema = 1
+name = "rig-qs"
+model = "rapier"
+duration = 0.3
+[rig]
+m_b = 0.028
+[contact]
+pair = "rubber-aluminium"
+[drive]
+speed_rpm = 60.0
+[initial]
+rho = 0.015
+[output]
+sample_rate = 1000.0
+transient = 0.1
+[sweep]
+mode = "quasi-static"
+drive.speed_rpm = [60.0, 70.0]
+"#;
+    let base = drillsim::scenario::parse(text, "rig-qs.toml", "rig-qs").unwrap();
+    let grid = drillsim::sweep::grid::expand(&base).unwrap();
+    assert_eq!(grid.points.len(), 3, "up 60, up 70, down 60");
+    let first = drillsim::sweep::run_point(&grid.points[0], None);
+    let state = first
+        .final_rig
+        .clone()
+        .expect("a completed rig run keeps its state");
+    let end = first.final_state.unwrap();
+    // The next speed starts where the previous one stopped: rotor position,
+    // whirl and spin angles (and, unseen here, every joint and rate).
+    let next = grid.points[1].scenario.starting_from_rig(state).unwrap();
+    let mut m = drillsim::record::Memory::default();
+    drillsim::run::run_into(&next, &mut m).unwrap();
+    let s0 = &m.samples[0];
+    assert!(
+        (s0.rho - end[0]).abs() < 1e-12,
+        "rho {} vs {}",
+        s0.rho,
+        end[0]
+    );
+    assert!((s0.whirl - (end[1] + end[2])).abs() < 1e-9, "whirl");
+    assert!(
+        (s0.alpha - end[3]).abs() < 1e-9,
+        "alpha {} vs {}",
+        s0.alpha,
+        end[3]
+    );
+    assert!(
+        s0.rho > 0.005,
+        "started displaced, not from rest: rho {}",
+        s0.rho
+    );
+    // Through the sweep: the same run, marked as continued.
+    let second = drillsim::sweep::run_point(&grid.points[1], Some(&first));
+    assert_eq!(second.started_from, "previous");
+    let last = m.samples.last().unwrap();
+    assert_eq!(second.final_state.unwrap()[0].to_bits(), last.rho.to_bits());
+}

@@ -17,6 +17,7 @@
 
 pub mod bench;
 pub mod hook;
+pub mod state;
 
 use crate::contact::{ContactLaw, ContactState};
 use crate::record::{
@@ -26,6 +27,7 @@ use crate::rig::chain::{Chain, JointKind};
 use crate::rom::engine::{Drive, RunStats};
 use hook::{HookObservation, ShellHook};
 use rapier3d_f64::prelude::*;
+pub use state::RigState;
 use std::sync::Mutex;
 
 /// Settings of the fixed-step multibody integration.

@@ -84,6 +84,10 @@ pub struct PointResult {
     /// phi_dot, alpha_dot, psi_dot]` (completed runs; a quasi-static chain
     /// goes on from it).
     pub final_state: Option<[f64; 10]>,
+    /// The multibody's final state (completed rig runs; a quasi-static chain
+    /// on the rig goes on from it, joints, rates and all).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub final_rig: Option<crate::rapier::RigState>,
     /// Accepted integrator steps.
     pub steps: u64,
     /// Wall time of the run \[s\] (not in `runs.csv`: it differs between machines).
@@ -123,12 +127,23 @@ fn state_of(s: &Sample) -> [f64; 10] {
     ]
 }
 
-/// Runs one grid point, from `start` if given (quasi-static), and analyses it.
-pub fn run_point(p: &Point, start: Option<PolarState>) -> PointResult {
-    let sc = match start {
-        Some(s) => p.scenario.starting_from(s),
-        None => p.scenario.clone(),
-    };
+/// The point's scenario continued from the final state of `prev` (a
+/// quasi-static chain): the whole multibody state on the rig, the polar
+/// state on a ROM. `None` if `prev` did not complete.
+fn continued(p: &Point, prev: &PointResult) -> Option<Scenario> {
+    match &prev.final_rig {
+        Some(state) if p.scenario.rig.is_some() => p.scenario.starting_from_rig(state.clone()),
+        _ if p.scenario.rig.is_some() => None,
+        _ => prev.final_polar().map(|s| p.scenario.starting_from(s)),
+    }
+}
+
+/// Runs one grid point, from the final state of `prev` if given
+/// (quasi-static), and analyses it.
+pub fn run_point(p: &Point, prev: Option<&PointResult>) -> PointResult {
+    let from = prev.and_then(|q| continued(p, q));
+    let start = from.is_some();
+    let sc = from.unwrap_or_else(|| p.scenario.clone());
     let mut r = PointResult {
         index: p.index,
         values: p.values.clone(),
@@ -138,15 +153,11 @@ pub fn run_point(p: &Point, start: Option<PolarState>) -> PointResult {
         status: Status::Failed,
         diverged_at: None,
         error: String::new(),
-        started_from: if start.is_some() {
-            "previous"
-        } else {
-            "initial"
-        }
-        .into(),
+        started_from: if start { "previous" } else { "initial" }.into(),
         metrics: None,
         dots: Vec::new(),
         final_state: None,
+        final_rig: None,
         steps: 0,
         wall_time: 0.0,
     };
@@ -169,6 +180,7 @@ pub fn run_point(p: &Point, start: Option<PolarState>) -> PointResult {
         Ok(Ok((rep, mem))) => {
             r.steps = rep.stats.steps;
             r.wall_time = rep.wall_time;
+            r.final_rig = rep.final_rig;
             match rep.outcome {
                 Outcome::Diverged { t, reason } => {
                     r.status = Status::Diverged;
@@ -362,11 +374,7 @@ pub fn sweep(base: &Scenario, opts: &Options) -> Result<SweepReport, SweepError>
                             r
                         }
                         None => {
-                            let from = if quasi {
-                                prev.as_ref().and_then(|q| q.final_polar())
-                            } else {
-                                None
-                            };
+                            let from = if quasi { prev.as_ref() } else { None };
                             let r = run_point(p, from);
                             write_point(dir, &r)?;
                             ran += 1;
