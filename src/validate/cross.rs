@@ -163,6 +163,183 @@ pub fn backward_whirl_runs(
     (rig, rom, text)
 }
 
+/// One drive speed of [`speed_sweep`]: what each engine did.
+#[derive(Debug, Clone)]
+pub struct SpeedPair {
+    /// Drive speed \[rpm\].
+    pub rpm: f64,
+    /// The rig's run.
+    pub rig: crate::sweep::PointResult,
+    /// The identified ROM's run.
+    pub rom: crate::sweep::PointResult,
+}
+
+/// The scenario texts of [`speed_sweep`]: the built-in lab rig and the ROM
+/// identified from it, rubber-aluminium, `m_b` = 28 g, both from rest at
+/// each speed (independent runs).
+pub fn speed_sweep_texts(
+    id: &Identified,
+    speeds: &[f64],
+    duration: f64,
+    transient: f64,
+) -> (String, String) {
+    let tail = format!(
+        "[output]\nsample_rate = 200.0\ntransient = {transient:?}\n\n[sweep]\nmode = \"independent\"\ndrive.speed_rpm = {speeds:?}\n"
+    );
+    let rig = format!(
+        "schema = 1\nname = \"cross-sweep-rig\"\nmodel = \"rapier\"\nduration = {duration:?}\n\n\
+         [rig]\nm_b = {m_b:?}\n\n[contact]\nlaw = \"switch\"\npair = \"rubber-aluminium\"\n\n\
+         [drive]\nspeed_rpm = 60.0\n\n{tail}",
+        m_b = id.params.m_b
+    );
+    let rom = crate::reduce::rom_scenario(id, "lab rig", "rom.exact3", 60.0, "rubber-aluminium")
+        .replace("duration = 60.0", &format!("duration = {duration:?}"))
+        + "\n"
+        + &tail;
+    (rig, rom)
+}
+
+/// Both engines at each drive speed of `speeds`, from rest (the rig and the
+/// ROM identified from it; runs in parallel, results in speed order).
+pub fn speed_sweep(
+    id: &Identified,
+    speeds: &[f64],
+    duration: f64,
+    transient: f64,
+) -> Vec<SpeedPair> {
+    use rayon::prelude::*;
+    let (rig_text, rom_text) = speed_sweep_texts(id, speeds, duration, transient);
+    let grid = |text: &str, name: &str| {
+        let sc = crate::scenario::parse(text, name, name).expect("a valid sweep scenario");
+        crate::sweep::grid::expand(&sc)
+            .expect("a valid grid")
+            .points
+    };
+    let (rig, rom) = (
+        grid(&rig_text, "cross-sweep-rig"),
+        grid(&rom_text, "cross-sweep-rom"),
+    );
+    let all: Vec<&crate::sweep::grid::Point> = rig.iter().chain(&rom).collect();
+    let mut results: Vec<crate::sweep::PointResult> = all
+        .par_iter()
+        .map(|p| crate::sweep::run_point(p, None))
+        .collect();
+    let roms = results.split_off(rig.len());
+    speeds
+        .iter()
+        .zip(results.into_iter().zip(roms))
+        .map(|(&rpm, (rig, rom))| SpeedPair { rpm, rig, rom })
+        .collect()
+}
+
+/// The speed-sweep checks: contact onset and top of the contact band, label
+/// and contact-fraction agreement, with the per-speed table as detail.
+fn speed_sweep_checks(pairs: &[SpeedPair], step: f64) -> Vec<Check> {
+    use crate::sweep::PointResult;
+    let contact = |r: &PointResult| r.metrics.as_ref().map_or(f64::NAN, |m| m.contact_fraction);
+    let label = |r: &PointResult| {
+        r.metrics
+            .as_ref()
+            .map_or_else(|| r.status.name().to_string(), |m| m.label.clone())
+    };
+    let band = |f: &dyn Fn(&SpeedPair) -> &PointResult| {
+        let touching: Vec<f64> = pairs
+            .iter()
+            .filter(|p| contact(f(p)) > 0.01)
+            .map(|p| p.rpm)
+            .collect();
+        (
+            touching.first().copied().unwrap_or(f64::NAN),
+            touching.last().copied().unwrap_or(f64::NAN),
+        )
+    };
+    let (rig_on, rig_top) = band(&|p| &p.rig);
+    let (rom_on, rom_top) = band(&|p| &p.rom);
+    let agree = pairs
+        .iter()
+        .filter(|p| label(&p.rig) == label(&p.rom))
+        .count() as f64
+        / pairs.len().max(1) as f64;
+    let dc = pairs
+        .iter()
+        .map(|p| (contact(&p.rig) - contact(&p.rom)).abs())
+        .sum::<f64>()
+        / pairs.len().max(1) as f64;
+    let mut table = String::from(
+        "Both engines from rest at each speed (lab rig, 28 g, rubber-aluminium, gravity; the ROM is `rom.exact3` identified from the rig).\n\n\
+         | drive [rpm] | rig label | ROM label | rig contact | ROM contact | rig stick | ROM stick | rig whirl/drive | ROM whirl/drive | rig rho max [mm] | ROM rho max [mm] |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for p in pairs {
+        let m = |r: &PointResult, f: fn(&crate::analysis::Metrics) -> f64| {
+            r.metrics.as_ref().map_or(f64::NAN, f)
+        };
+        table += &format!(
+            "| {:.0} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.2} |\n",
+            p.rpm,
+            label(&p.rig),
+            label(&p.rom),
+            contact(&p.rig),
+            contact(&p.rom),
+            m(&p.rig, |m| m.stick_fraction),
+            m(&p.rom, |m| m.stick_fraction),
+            m(&p.rig, |m| m.whirl_over_drive),
+            m(&p.rom, |m| m.whirl_over_drive),
+            1e3 * m(&p.rig, |m| m.rho_max),
+            1e3 * m(&p.rom, |m| m.rho_max),
+        );
+    }
+    let speeds = format!(
+        "{:.0}-{:.0} rpm in steps of {step:.0}",
+        pairs.first().map_or(0.0, |p| p.rpm),
+        pairs.last().map_or(0.0, |p| p.rpm)
+    );
+    let edge = "the ROM's lateral mode is identified from the rig's (frequency within 0.3 %), so its band edges should fall on the rig's to within one grid step";
+    vec![
+        Check::new(
+            SUITE,
+            "sweep-contact-onset",
+            "lowest drive speed with contact (> 1 % of the time) of the ROM [rpm]",
+            rom_on,
+            rig_on,
+            format!("the rig's, {speeds}, both from rest"),
+            Tolerance::Absolute { value: step },
+            edge,
+        ),
+        Check::new(
+            SUITE,
+            "sweep-contact-top",
+            "highest drive speed with contact of the ROM [rpm]",
+            rom_top,
+            rig_top,
+            format!("the rig's, {speeds}"),
+            Tolerance::Absolute { value: step },
+            edge,
+        ),
+        Check::new(
+            SUITE,
+            "sweep-label-agreement",
+            "fraction of the speeds where both engines get the same phase label",
+            agree,
+            0.8,
+            format!("every speed alike, {speeds}"),
+            Tolerance::AtLeast,
+            "the label at a band edge may flip with a percent in critical speed or a few ms in the impact sequence (8 of 10)",
+        )
+        .with_detail(table),
+        Check::new(
+            SUITE,
+            "sweep-contact-fraction",
+            "mean |difference| of the contact fraction over the speeds",
+            dc,
+            0.1,
+            "the rig's contact fraction at each speed",
+            Tolerance::AtMost,
+            "one speed of the band flipping costs 1/N of the mean; 0.1 is one in ten",
+        ),
+    ]
+}
+
 /// Writes the comparison's figures and one Rerun recording (`validation.rrd`)
 /// with the ROM under `/rom/...` and the rig under `/rapier/...` on one timeline.
 fn write_outputs(
@@ -271,6 +448,11 @@ pub fn checks(fast: bool, outputs: Option<&Path>, progress: &mut dyn FnMut(&str)
         "sustained rolling contact",
     ));
     if !fast {
+        let (from, step) = (48.0, 4.0);
+        let speeds: Vec<f64> = (0..10).map(|k| from + step * k as f64).collect();
+        progress("cross: both engines at 10 drive speeds, 48-84 rpm, 30 s each from rest (rig: about 4 min on 2 cores)");
+        let pairs = speed_sweep(&id, &speeds, 30.0, 10.0);
+        out.extend(speed_sweep_checks(&pairs, step));
         // Without gravity: with it, the imbalance's weight tilts the hanging
         // disc (a moment m_b g e, rotating with the rotor) and moves its
         // centre about 1 mm away from the imbalance, which cancels most of

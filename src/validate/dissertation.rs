@@ -99,3 +99,211 @@ pub fn checks(progress: &mut dyn FnMut(&str)) -> Vec<Check> {
     ));
     out
 }
+
+/// What one panel of the Figs. 4.6-4.8 grid (one m_b and mu) shows along
+/// the drive speed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Panel {
+    /// The panel's m_b and mu, as `key = value` pairs.
+    pub name: String,
+    /// The erratic band: the longest run of consecutive speeds whose
+    /// once-per-revolution dots spread over more than a quarter of the
+    /// clearance (the first such run if several are as long), first and
+    /// last speed \[rpm\].
+    pub erratic: Option<(f64, f64)>,
+    /// The first speed above the erratic band whose dots close up (spread
+    /// under a twentieth of the clearance), with their mean rho \[rpm, m\].
+    pub closes_up: Option<(f64, f64)>,
+    /// The first speed above the erratic band whose dots close up within
+    /// half the clearance of the centre \[rpm\].
+    pub centre: Option<f64>,
+}
+
+/// Reads the panels of a Figs. 4.6-4.8 sweep (results in grid order) after
+/// the rules of [`Panel`].
+pub fn panels(
+    grid: &crate::sweep::grid::Grid,
+    results: &[crate::sweep::PointResult],
+    clearance: f64,
+) -> Vec<Panel> {
+    use crate::scenario::SPEED_KEY;
+    let keys: Vec<&str> = grid.spec.axes.iter().map(|a| a.key.as_str()).collect();
+    let speed_at = keys
+        .iter()
+        .position(|k| *k == SPEED_KEY)
+        .expect("a speed axis");
+    let mut out: Vec<(String, Vec<(f64, f64, f64)>)> = Vec::new();
+    for r in results {
+        let name = keys
+            .iter()
+            .zip(&r.values)
+            .filter(|(k, _)| **k != SPEED_KEY)
+            .map(|(k, v)| format!("{k} = {v}"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let rpm = match r.values[speed_at] {
+            crate::scenario::AxisValue::Number(x) => x,
+            _ => f64::NAN,
+        };
+        let rho: Vec<f64> = r.dots.iter().map(|d| d.rho).collect();
+        let (lo, hi) = rho
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
+        let mean = rho.iter().sum::<f64>() / rho.len().max(1) as f64;
+        // A run without dots (diverged, failed) counts as erratic.
+        let spread = if rho.is_empty() {
+            f64::INFINITY
+        } else {
+            hi - lo
+        };
+        match out.last_mut() {
+            Some((n, v)) if *n == name => v.push((rpm, spread, mean)),
+            _ => out.push((name, vec![(rpm, spread, mean)])),
+        }
+    }
+    out.into_iter()
+        .map(|(name, v)| read_panel(name, &v, clearance))
+        .collect()
+}
+
+/// One panel from its runs in speed order, each `(rpm, dots' spread, dots'
+/// mean rho)` (spread infinite for a run without dots), by the rules of
+/// [`Panel`].
+pub fn read_panel(name: String, runs: &[(f64, f64, f64)], clearance: f64) -> Panel {
+    let mut erratic: Option<(usize, usize)> = None;
+    let mut k = 0;
+    while k < runs.len() {
+        if runs[k].1 > 0.25 * clearance {
+            let start = k;
+            while k + 1 < runs.len() && runs[k + 1].1 > 0.25 * clearance {
+                k += 1;
+            }
+            if erratic.is_none_or(|(a, b)| k - start > b - a) {
+                erratic = Some((start, k));
+            }
+        }
+        k += 1;
+    }
+    let top = erratic.map(|(_, b)| runs[b].0);
+    let above = |x: &&(f64, f64, f64)| top.is_some_and(|e| x.0 > e);
+    let closed = |x: &&(f64, f64, f64)| x.1 < 0.05 * clearance;
+    let closes_up = runs.iter().filter(above).find(closed).map(|x| (x.0, x.2));
+    let centre = runs
+        .iter()
+        .filter(above)
+        .filter(closed)
+        .find(|x| x.2 + 0.5 * x.1 < 0.5 * clearance)
+        .map(|x| x.0);
+    Panel {
+        name,
+        erratic: erratic.map(|(a, b)| (runs[a].0, runs[b].0)),
+        closes_up,
+        centre,
+    }
+}
+
+/// Sec. 4.2.3 on the grid of Figs. 4.6-4.8 (`rom.exact3`, 351 runs of 60 s,
+/// about 25 s on two cores): in every panel a drive speed where the rotor
+/// returns to the centre.
+pub fn return_to_centre_checks(progress: &mut dyn FnMut(&str)) -> Vec<Check> {
+    use rayon::prelude::*;
+    progress("dissertation: Sec. 4.2.3, the Figs. 4.6-4.8 grid on rom.exact3 (351 runs)");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios")
+        .join("sweep-figs-4.6-4.8-exact3.toml");
+    let Some(grid) = crate::scenario::load(&path)
+        .ok()
+        .and_then(|sc| crate::sweep::grid::expand(&sc).ok())
+    else {
+        return vec![Check::new(
+            SUITE,
+            "sec-4.2.3-grid",
+            "the grid",
+            f64::NAN,
+            0.0,
+            "scenarios/sweep-figs-4.6-4.8-exact3.toml",
+            Tolerance::AtMost,
+            "it must load",
+        )];
+    };
+    let results: Vec<_> = grid
+        .points
+        .par_iter()
+        .map(|p| crate::sweep::run_point(p, None))
+        .collect();
+    let clearance = grid.points[0].scenario.params.clearance();
+    let ps = panels(&grid, &results, clearance);
+    let n = ps.len() as f64;
+    let mm = |x: f64| format!("{:.1}", 1e3 * x);
+    let rpm = |x: Option<f64>| x.map_or("none".into(), |v| format!("{v:.0}"));
+    let mut table = String::from(
+        "Per panel: the erratic band (the longest run of speeds whose dots spread over more than delta/4), the first speed above it where the dots close up (spread < delta/20) and their mean rho, the first such speed within delta/2 of the centre.\n\n\
+         | panel | erratic band [rpm] | dots close up at [rpm] | mean rho there [mm] | back at the centre [rpm] |\n|---|---|---|---|---|\n",
+    );
+    for p in &ps {
+        table += &format!(
+            "| {} | {} | {} | {} | {} |\n",
+            p.name,
+            p.erratic
+                .map_or("none".into(), |(a, b)| format!("{a:.0}-{b:.0}")),
+            rpm(p.closes_up.map(|c| c.0)),
+            p.closes_up.map_or("-".into(), |c| mm(c.1)),
+            rpm(p.centre)
+        );
+    }
+    vec![
+        Check::new(
+            SUITE,
+            "sec-4.2.3-return-to-centre",
+            "panels of Figs. 4.6-4.8 (rom.exact3) with a drive speed above the erratic band where the dots close up near the centre",
+            ps.iter().filter(|p| p.centre.is_some()).count() as f64,
+            n,
+            "Sec. 4.2.3: in all cases there is a drive speed where the rotor returns to the centre (the circles of Figs. 4.6-4.8)",
+            Tolerance::AtLeast,
+            "every panel, as the text says; centre: mean dot within delta/2",
+        )
+        .with_detail(table),
+        Check::new(
+            SUITE,
+            "sec-4.2.3-dots-close-up",
+            "panels with a drive speed above the erratic band where the dots close up (any radius)",
+            ps.iter().filter(|p| p.closes_up.is_some()).count() as f64,
+            n,
+            "Sec. 4.2.3: the circles mark a small radial spread of the dots",
+            Tolerance::AtLeast,
+            "every panel",
+        ),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn panels_read_the_erratic_band_and_the_return() {
+        let d = 0.02;
+        // Erratic at 10 (alone), quiet, erratic 30-40 (the band), closed up
+        // at the wall at 50, at the centre at 60.
+        let runs = [
+            (10.0, 0.006, 0.01),
+            (20.0, 0.0002, 0.002),
+            (30.0, 0.012, 0.01),
+            (40.0, f64::INFINITY, f64::NAN),
+            (50.0, 0.0005, 0.019),
+            (60.0, 0.0005, 0.003),
+        ];
+        let p = read_panel("x".into(), &runs, d);
+        assert_eq!(p.erratic, Some((30.0, 40.0)));
+        assert_eq!(p.closes_up, Some((50.0, 0.019)));
+        assert_eq!(p.centre, Some(60.0));
+        // Quiet below the band does not count as a return.
+        let p = read_panel("y".into(), &runs[..4], d);
+        assert_eq!((p.closes_up, p.centre), (None, None));
+        // Never erratic: no band, no return.
+        let p = read_panel("z".into(), &runs[1..2], d);
+        assert_eq!((p.erratic, p.centre), (None, None));
+    }
+}

@@ -79,6 +79,10 @@ pub struct Check {
     pub reason: String,
     /// The verdict.
     pub verdict: Verdict,
+    /// What lies behind the number, where one line is not enough (a
+    /// per-speed table, as Markdown).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub detail: Option<String>,
 }
 
 impl Check {
@@ -105,7 +109,14 @@ impl Check {
             tolerance,
             reason: reason.into(),
             verdict,
+            detail: None,
         }
+    }
+
+    /// The check with a detail (Markdown) for the report.
+    pub fn with_detail(mut self, detail: impl Into<String>) -> Self {
+        self.detail = Some(detail.into());
+        self
     }
 }
 
@@ -166,6 +177,9 @@ pub fn run(
     }
     if all || suite == "dissertation" {
         out.extend(dissertation::checks(progress));
+        if !fast {
+            out.extend(dissertation::return_to_centre_checks(progress));
+        }
     }
     out
 }
@@ -218,6 +232,19 @@ pub fn markdown(checks: &[Check], command: &str) -> String {
             "- **{}/{}** ({:?}): reference: {}. Tolerance: {}",
             c.suite, c.name, c.verdict, c.source, c.reason
         );
+    }
+    let details: Vec<&Check> = checks.iter().filter(|c| c.detail.is_some()).collect();
+    if !details.is_empty() {
+        let _ = writeln!(s, "\n## Details");
+        for c in details {
+            let _ = writeln!(
+                s,
+                "\n### {}/{}\n\n{}",
+                c.suite,
+                c.name,
+                c.detail.as_deref().unwrap_or("")
+            );
+        }
     }
     s
 }
