@@ -130,24 +130,62 @@ fn colour_of(legend: &[(String, RGBColor)], r: &PointResult) -> RGBColor {
     }
 }
 
+/// Where each legend item goes in a strip `width` pixels wide: rows of
+/// 22 px, wrapped when the next item would not fit.
+fn legend_positions<'a>(labels: impl Iterator<Item = &'a str>, width: i32) -> Vec<(i32, i32)> {
+    let (mut x, mut y) = (10, 10);
+    let mut out = Vec::new();
+    for label in labels {
+        let w = 30 + 9 * label.len() as i32;
+        if x > 10 && x + w > width {
+            x = 10;
+            y += 22;
+        }
+        out.push((x, y));
+        x += w;
+    }
+    out
+}
+
+/// The strip height the legend needs \[px\].
+fn legend_height(items: &[(String, RGBColor)], extra: &[(&str, RGBColor)], width: u32) -> u32 {
+    let labels = items
+        .iter()
+        .map(|(l, _)| l.as_str())
+        .chain(extra.iter().map(|e| e.0));
+    let last = legend_positions(labels, width as i32)
+        .last()
+        .map_or(10, |p| p.1);
+    last as u32 + 30
+}
+
 fn draw_legend<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     items: &[(String, RGBColor)],
     extra: &[(&str, RGBColor)],
 ) -> std::io::Result<()> {
-    let mut x = 10;
-    for (label, c) in items
+    let all: Vec<(&str, RGBColor)> = items
         .iter()
         .map(|(l, c)| (l.as_str(), *c))
         .chain(extra.iter().copied())
-    {
-        area.draw(&Rectangle::new([(x, 10), (x + 14, 24)], c.filled()))
+        .collect();
+    let width = area.dim_in_pixel().0 as i32;
+    let at = legend_positions(all.iter().map(|a| a.0), width);
+    for ((label, c), (x, y)) in all.into_iter().zip(at) {
+        area.draw(&Rectangle::new([(x, y), (x + 14, y + 14)], c.filled()))
             .map_err(io_err)?;
-        area.draw(&Text::new(label.to_string(), (x + 20, 9), (FAMILY, 15)))
+        area.draw(&Text::new(label.to_string(), (x + 20, y - 1), (FAMILY, 15)))
             .map_err(io_err)?;
-        x += 30 + 9 * label.len() as i32;
     }
     Ok(())
+}
+
+/// Pixel size of one panel: larger when a figure has a single row or column.
+fn cell_size(rows: usize, cols: usize) -> (u32, u32) {
+    (
+        if cols == 1 { 720 } else { 420 },
+        if rows == 1 { 400 } else { 300 },
+    )
 }
 
 /// Draws the three figures of a finished sweep into `dir`.
@@ -184,11 +222,18 @@ pub fn characteristic(
         .fold(1.15 * delta, f64::max)
         .min(2.0 * delta);
     let leg = legend(results);
+    let quasi = results.iter().any(|r| r.branch == Branch::Down);
+    let mut extra = vec![("diverged", BLACK)];
+    if quasi {
+        extra.push(("dots: run-up, crosses: run-down", WHITE));
+    }
     {
-        let root = BitMapBackend::new(&tmp, (420 * cols as u32, 300 * rows as u32 + 40))
-            .into_drawing_area();
+        let (cw, chh) = cell_size(rows, cols);
+        let (w, main_h) = (cw * cols as u32, chh * rows as u32);
+        let lh = legend_height(&leg, &extra, w);
+        let root = BitMapBackend::new(&tmp, (w, main_h + lh)).into_drawing_area();
         root.fill(&WHITE).map_err(io_err)?;
-        let (main, strip) = root.split_vertically(300 * rows as u32);
+        let (main, strip) = root.split_vertically(main_h);
         let cells = main.split_evenly((rows, cols));
         let last = grid.spec.axes.len() - 1;
         for ((title, rs), area) in panels.iter().zip(cells.iter()) {
@@ -232,7 +277,7 @@ pub fn characteristic(
                 }
             }
         }
-        draw_legend(&strip, &leg, &[("diverged", BLACK)])?;
+        draw_legend(&strip, &leg, &extra)?;
         root.present().map_err(io_err)?;
     }
     finish(&tmp, &target)
@@ -256,10 +301,11 @@ pub fn extremes(
         .min(2.0 * delta);
     let last = grid.spec.axes.len() - 1;
     {
-        let root = BitMapBackend::new(&tmp, (420 * cols as u32, 300 * rows as u32 + 40))
-            .into_drawing_area();
+        let (cw, chh) = cell_size(rows, cols);
+        let (w, main_h) = (cw * cols as u32, chh * rows as u32);
+        let root = BitMapBackend::new(&tmp, (w, main_h + 40)).into_drawing_area();
         root.fill(&WHITE).map_err(io_err)?;
-        let (main, strip) = root.split_vertically(300 * rows as u32);
+        let (main, strip) = root.split_vertically(main_h);
         let cells = main.split_evenly((rows, cols));
         for ((title, rs), area) in panels.iter().zip(cells.iter()) {
             let mut ch = ChartBuilder::on(area)
@@ -355,10 +401,12 @@ pub fn phase_map(dir: &Path, grid: &Grid, results: &[PointResult]) -> std::io::R
     let leg = legend(results);
     let n = panels.len();
     {
-        let h = 60 + 34 * n as u32 + 90;
-        let root = BitMapBackend::new(&tmp, (1000, h)).into_drawing_area();
+        let extra = [("diverged", BLACK), ("failed", RGBColor(160, 160, 160))];
+        let lh = legend_height(&leg, &extra, 1000);
+        let main_h = 60 + 34 * n as u32 + 50;
+        let root = BitMapBackend::new(&tmp, (1000, main_h + lh)).into_drawing_area();
         root.fill(&WHITE).map_err(io_err)?;
-        let (main, strip) = root.split_vertically(h - 40);
+        let (main, strip) = root.split_vertically(main_h);
         let titles: Vec<String> = panels.iter().map(|p| p.0.clone()).collect();
         let mut ch = ChartBuilder::on(&main)
             .caption("phase map", (FAMILY, 18))
@@ -405,11 +453,7 @@ pub fn phase_map(dir: &Path, grid: &Grid, results: &[PointResult]) -> std::io::R
                 .map_err(io_err)?;
             }
         }
-        draw_legend(
-            &strip,
-            &leg,
-            &[("diverged", BLACK), ("failed", RGBColor(160, 160, 160))],
-        )?;
+        draw_legend(&strip, &leg, &extra)?;
         root.present().map_err(io_err)?;
     }
     finish(&tmp, &target)

@@ -1,5 +1,8 @@
 //! The exact reduced-order model, with parameters identified from the rig,
-//! against the rig.
+//! against the rig: sustained backward whirl, free whirl without contact, and
+//! a sweep over the drive speed through the contact band (both engines from
+//! rest at each speed, with and without gravity: with it, the imbalance's
+//! weight tilts the rig's hanging disc, a moment the planar ROM lacks).
 
 use super::{Check, Tolerance};
 use crate::contact::{ContactLaw, ContactState, FrictionLaw};
@@ -176,12 +179,14 @@ pub struct SpeedPair {
 
 /// The scenario texts of [`speed_sweep`]: the built-in lab rig and the ROM
 /// identified from it, rubber-aluminium, `m_b` = 28 g, both from rest at
-/// each speed (independent runs).
+/// each speed (independent runs); `gravity` on the rig (identify the ROM
+/// with the same setting).
 pub fn speed_sweep_texts(
     id: &Identified,
     speeds: &[f64],
     duration: f64,
     transient: f64,
+    gravity: bool,
 ) -> (String, String) {
     let tail = format!(
         "[output]\nsample_rate = 200.0\ntransient = {transient:?}\n\n[sweep]\nmode = \"independent\"\ndrive.speed_rpm = {speeds:?}\n"
@@ -189,7 +194,7 @@ pub fn speed_sweep_texts(
     let rig = format!(
         "schema = 1\nname = \"cross-sweep-rig\"\nmodel = \"rapier\"\nduration = {duration:?}\n\n\
          [rig]\nm_b = {m_b:?}\n\n[contact]\nlaw = \"switch\"\npair = \"rubber-aluminium\"\n\n\
-         [drive]\nspeed_rpm = 60.0\n\n{tail}",
+         [drive]\nspeed_rpm = 60.0\n\n[rapier]\ngravity = {gravity}\n\n{tail}",
         m_b = id.params.m_b
     );
     let rom = crate::reduce::rom_scenario(id, "lab rig", "rom.exact3", 60.0, "rubber-aluminium")
@@ -200,15 +205,17 @@ pub fn speed_sweep_texts(
 }
 
 /// Both engines at each drive speed of `speeds`, from rest (the rig and the
-/// ROM identified from it; runs in parallel, results in speed order).
+/// ROM identified from it, with or without gravity; runs in parallel,
+/// results in speed order).
 pub fn speed_sweep(
     id: &Identified,
     speeds: &[f64],
     duration: f64,
     transient: f64,
+    gravity: bool,
 ) -> Vec<SpeedPair> {
     use rayon::prelude::*;
-    let (rig_text, rom_text) = speed_sweep_texts(id, speeds, duration, transient);
+    let (rig_text, rom_text) = speed_sweep_texts(id, speeds, duration, transient, gravity);
     let grid = |text: &str, name: &str| {
         let sc = crate::scenario::parse(text, name, name).expect("a valid sweep scenario");
         crate::sweep::grid::expand(&sc)
@@ -234,7 +241,12 @@ pub fn speed_sweep(
 
 /// The speed-sweep checks: contact onset and top of the contact band, label
 /// and contact-fraction agreement, with the per-speed table as detail.
-fn speed_sweep_checks(pairs: &[SpeedPair], step: f64) -> Vec<Check> {
+fn speed_sweep_checks(pairs: &[SpeedPair], step: f64, gravity: bool) -> Vec<Check> {
+    let (tag, setting) = if gravity {
+        ("gravity", "gravity on; the ROM identified with gravity")
+    } else {
+        ("no-gravity", "no gravity; the ROM identified without")
+    };
     use crate::sweep::PointResult;
     let contact = |r: &PointResult| r.metrics.as_ref().map_or(f64::NAN, |m| m.contact_fraction);
     let label = |r: &PointResult| {
@@ -265,10 +277,10 @@ fn speed_sweep_checks(pairs: &[SpeedPair], step: f64) -> Vec<Check> {
         .map(|p| (contact(&p.rig) - contact(&p.rom)).abs())
         .sum::<f64>()
         / pairs.len().max(1) as f64;
-    let mut table = String::from(
-        "Both engines from rest at each speed (lab rig, 28 g, rubber-aluminium, gravity; the ROM is `rom.exact3` identified from the rig).\n\n\
+    let mut table = format!(
+        "Both engines from rest at each speed (lab rig, 28 g, rubber-aluminium, {setting}; the ROM is `rom.exact3` identified from the rig).\n\n\
          | drive [rpm] | rig label | ROM label | rig contact | ROM contact | rig stick | ROM stick | rig whirl/drive | ROM whirl/drive | rig rho max [mm] | ROM rho max [mm] |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|\n",
+         |---|---|---|---|---|---|---|---|---|---|---|\n"
     );
     for p in pairs {
         let m = |r: &PointResult, f: fn(&crate::analysis::Metrics) -> f64| {
@@ -298,17 +310,17 @@ fn speed_sweep_checks(pairs: &[SpeedPair], step: f64) -> Vec<Check> {
     vec![
         Check::new(
             SUITE,
-            "sweep-contact-onset",
+            format!("sweep-contact-onset-{tag}"),
             "lowest drive speed with contact (> 1 % of the time) of the ROM [rpm]",
             rom_on,
             rig_on,
-            format!("the rig's, {speeds}, both from rest"),
+            format!("the rig's, {speeds}, both from rest, {setting}"),
             Tolerance::Absolute { value: step },
             edge,
         ),
         Check::new(
             SUITE,
-            "sweep-contact-top",
+            format!("sweep-contact-top-{tag}"),
             "highest drive speed with contact of the ROM [rpm]",
             rom_top,
             rig_top,
@@ -318,7 +330,7 @@ fn speed_sweep_checks(pairs: &[SpeedPair], step: f64) -> Vec<Check> {
         ),
         Check::new(
             SUITE,
-            "sweep-label-agreement",
+            format!("sweep-label-agreement-{tag}"),
             "fraction of the speeds where both engines get the same phase label",
             agree,
             0.8,
@@ -329,7 +341,7 @@ fn speed_sweep_checks(pairs: &[SpeedPair], step: f64) -> Vec<Check> {
         .with_detail(table),
         Check::new(
             SUITE,
-            "sweep-contact-fraction",
+            format!("sweep-contact-fraction-{tag}"),
             "mean |difference| of the contact fraction over the speeds",
             dc,
             0.1,
@@ -451,14 +463,17 @@ pub fn checks(fast: bool, outputs: Option<&Path>, progress: &mut dyn FnMut(&str)
         let (from, step) = (48.0, 4.0);
         let speeds: Vec<f64> = (0..10).map(|k| from + step * k as f64).collect();
         progress("cross: both engines at 10 drive speeds, 48-84 rpm, 30 s each from rest (rig: about 4 min on 2 cores)");
-        let pairs = speed_sweep(&id, &speeds, 30.0, 10.0);
-        out.extend(speed_sweep_checks(&pairs, step));
+        let pairs = speed_sweep(&id, &speeds, 30.0, 10.0, true);
+        out.extend(speed_sweep_checks(&pairs, step, true));
+        progress("cross: the same without gravity (the ROM identified without gravity)");
+        let id0 = crate::reduce::identify_with(&chain, false);
+        let pairs = speed_sweep(&id0, &speeds, 30.0, 10.0, false);
+        out.extend(speed_sweep_checks(&pairs, step, false));
         // Without gravity: with it, the imbalance's weight tilts the hanging
         // disc (a moment m_b g e, rotating with the rotor) and moves its
         // centre about 1 mm away from the imbalance, which cancels most of
         // the centrifugal response at 40 rpm; the ROMs have no such term.
         progress("cross: no contact, 20 s at 40 rpm, no gravity, rig and rom.exact3 (identified without gravity)");
-        let id0 = crate::reduce::identify_with(&chain, false);
         let omega = crate::scenario::rpm(40.0);
         let law = ContactLaw {
             k_p: chain.shell.stiffness,

@@ -1,6 +1,8 @@
 //! The dissertation's own statements about its reduced-order model's
-//! results (Sec. 3.3.3, Fig. 3.12: the modified 4-DOF model, Table 3.3,
-//! starting near the shell), checked on the shipped `fig-3.12-liao-*` runs.
+//! results: Sec. 3.3.3 (Fig. 3.12: the modified 4-DOF model, Table 3.3,
+//! starting near the shell), checked on the shipped `fig-3.12-liao-*` runs,
+//! and Sec. 4.2.3 (a drive speed where the rotor returns to the centre),
+//! checked on the grid of Figs. 4.6-4.8 with `rom.exact3`.
 
 use super::{Check, Tolerance};
 use crate::analysis::{self, RigInfo};

@@ -9,7 +9,8 @@
 //!   both engines, natural frequencies, the equilibrium of eq. 3.53, the
 //!   rolling backward-whirl ratio;
 //! - [`cross`]: the exact ROM (parameters identified from the rig) against
-//!   the rig, without contact and in sustained backward whirl;
+//!   the rig, without contact, in sustained backward whirl, and per drive
+//!   speed of a sweep (contact band, labels), with and without gravity;
 //! - [`experiments`]: the rig against the observations of Ch. 2 and Fig. 4.1;
 //! - [`dissertation`]: the dissertation's statements about its own ROM
 //!   results (Sec. 3.3.3, Fig. 3.12).
