@@ -180,13 +180,15 @@ pub struct SpeedPair {
 /// The scenario texts of [`speed_sweep`]: the built-in lab rig and the ROM
 /// identified from it, rubber-aluminium, `m_b` = 28 g, both from rest at
 /// each speed (independent runs); `gravity` on the rig (identify the ROM
-/// with the same setting).
+/// with the same setting); `rom_damping` the ROM's contact damping
+/// \[N s/m\] (the rig's is zero).
 pub fn speed_sweep_texts(
     id: &Identified,
     speeds: &[f64],
     duration: f64,
     transient: f64,
     gravity: bool,
+    rom_damping: f64,
 ) -> (String, String) {
     let tail = format!(
         "[output]\nsample_rate = 200.0\ntransient = {transient:?}\n\n[sweep]\nmode = \"independent\"\ndrive.speed_rpm = {speeds:?}\n"
@@ -199,54 +201,87 @@ pub fn speed_sweep_texts(
     );
     let rom = crate::reduce::rom_scenario(id, "lab rig", "rom.exact3", 60.0, "rubber-aluminium")
         .replace("duration = 60.0", &format!("duration = {duration:?}"))
+        .replace(
+            "pair = \"rubber-aluminium\"",
+            &format!("pair = \"rubber-aluminium\"\ndamping = {rom_damping:?}"),
+        )
         + "\n"
         + &tail;
     (rig, rom)
 }
 
+/// Runs every point of a sweep scenario's grid from its initial state, in
+/// parallel; results in grid order.
+fn run_grid(text: &str, name: &str) -> Vec<crate::sweep::PointResult> {
+    use rayon::prelude::*;
+    let sc = crate::scenario::parse(text, name, name).expect("a valid sweep scenario");
+    let grid = crate::sweep::grid::expand(&sc).expect("a valid grid");
+    grid.points
+        .par_iter()
+        .map(|p| crate::sweep::run_point(p, None))
+        .collect()
+}
+
 /// Both engines at each drive speed of `speeds`, from rest (the rig and the
 /// ROM identified from it, with or without gravity; runs in parallel,
-/// results in speed order).
+/// results in speed order). `rom_damping` as in [`speed_sweep_texts`].
 pub fn speed_sweep(
     id: &Identified,
     speeds: &[f64],
     duration: f64,
     transient: f64,
     gravity: bool,
+    rom_damping: f64,
 ) -> Vec<SpeedPair> {
-    use rayon::prelude::*;
-    let (rig_text, rom_text) = speed_sweep_texts(id, speeds, duration, transient, gravity);
-    let grid = |text: &str, name: &str| {
-        let sc = crate::scenario::parse(text, name, name).expect("a valid sweep scenario");
-        crate::sweep::grid::expand(&sc)
-            .expect("a valid grid")
-            .points
-    };
-    let (rig, rom) = (
-        grid(&rig_text, "cross-sweep-rig"),
-        grid(&rom_text, "cross-sweep-rom"),
+    let (rig_text, rom_text) =
+        speed_sweep_texts(id, speeds, duration, transient, gravity, rom_damping);
+    let (rig, rom) = rayon::join(
+        || run_grid(&rig_text, "cross-sweep-rig"),
+        || run_grid(&rom_text, "cross-sweep-rom"),
     );
-    let all: Vec<&crate::sweep::grid::Point> = rig.iter().chain(&rom).collect();
-    let mut results: Vec<crate::sweep::PointResult> = all
-        .par_iter()
-        .map(|p| crate::sweep::run_point(p, None))
-        .collect();
-    let roms = results.split_off(rig.len());
+    pair_up(speeds, rig, rom)
+}
+
+/// The ROM's runs of [`speed_sweep`] again with another contact damping,
+/// beside the rig's runs of `pairs`.
+pub fn rom_again(
+    pairs: &[SpeedPair],
+    id: &Identified,
+    duration: f64,
+    transient: f64,
+    rom_damping: f64,
+) -> Vec<SpeedPair> {
+    let speeds: Vec<f64> = pairs.iter().map(|p| p.rpm).collect();
+    // The gravity flag only sets the rig's text, which is not run again.
+    let (_, rom_text) = speed_sweep_texts(id, &speeds, duration, transient, true, rom_damping);
+    let rom = run_grid(&rom_text, "cross-sweep-rom");
+    pair_up(&speeds, pairs.iter().map(|p| p.rig.clone()).collect(), rom)
+}
+
+fn pair_up(
+    speeds: &[f64],
+    rig: Vec<crate::sweep::PointResult>,
+    rom: Vec<crate::sweep::PointResult>,
+) -> Vec<SpeedPair> {
     speeds
         .iter()
-        .zip(results.into_iter().zip(roms))
+        .zip(rig.into_iter().zip(rom))
         .map(|(&rpm, (rig, rom))| SpeedPair { rpm, rig, rom })
         .collect()
 }
 
+/// The contact damping that gives a one-mode rotor of mass `m` on a contact
+/// of stiffness `k_p` the coefficient of restitution `cor` \[N s/m\]
+/// (`zeta = -ln e / sqrt(pi^2 + ln^2 e)`, `c = 2 zeta sqrt(k_p m)`).
+pub fn damping_for_restitution(cor: f64, k_p: f64, m: f64) -> f64 {
+    let l = cor.ln();
+    let zeta = -l / (std::f64::consts::PI.powi(2) + l * l).sqrt();
+    2.0 * zeta * (k_p * m).sqrt()
+}
+
 /// The speed-sweep checks: contact onset and top of the contact band, label
 /// and contact-fraction agreement, with the per-speed table as detail.
-fn speed_sweep_checks(pairs: &[SpeedPair], step: f64, gravity: bool) -> Vec<Check> {
-    let (tag, setting) = if gravity {
-        ("gravity", "gravity on; the ROM identified with gravity")
-    } else {
-        ("no-gravity", "no gravity; the ROM identified without")
-    };
+fn speed_sweep_checks(pairs: &[SpeedPair], step: f64, tag: &str, setting: &str) -> Vec<Check> {
     use crate::sweep::PointResult;
     let contact = |r: &PointResult| r.metrics.as_ref().map_or(f64::NAN, |m| m.contact_fraction);
     let label = |r: &PointResult| {
@@ -350,6 +385,75 @@ fn speed_sweep_checks(pairs: &[SpeedPair], step: f64, gravity: bool) -> Vec<Chec
             "one speed of the band flipping costs 1/N of the mean; 0.1 is one in ten",
         ),
     ]
+}
+
+/// The slowest drive speed at which rolling backward whirl can last:
+/// rolling on the wall at `omega_w = -Omega d/(D-d)`, the normal force is
+/// `m_eff delta (omega_w^2 - omega_n^2)` (the centrifugal force of the whirl
+/// less the rod's spring), so the whirl needs `Omega > omega_n (D-d)/d`
+/// \[rad/s\]. Below, the rotor leaves the wall (and only grazes it at the
+/// far point of its free orbit).
+pub fn rolling_limit(chain: &Chain, omega_n: f64) -> f64 {
+    let d = 2.0 * chain.rotor.radius;
+    let dd = 2.0 * chain.shell.inner_radius;
+    omega_n * (dd - d) / d
+}
+
+/// Rolling backward whirl started at 1.2 and 0.8 times [`rolling_limit`] on
+/// both engines: it lasts above, the rotor leaves the wall below.
+fn rolling_existence_checks(
+    chain: &Chain,
+    id: &Identified,
+    progress: &mut dyn FnMut(&str),
+) -> Vec<Check> {
+    let limit = rolling_limit(chain, id.lateral_frequency);
+    let rpm = limit * 60.0 / std::f64::consts::TAU;
+    progress(&format!(
+        "cross: rolling backward whirl just above and below its lowest drive speed {rpm:.2} rpm"
+    ));
+    let mut out = Vec::new();
+    for (factor, above) in [(1.2, true), (0.8, false)] {
+        // 8 s, judged on the second half: the rig's start (the static
+        // cantilever shape, first-mode rates) is not its rolling equilibrium,
+        // and at 1.2 x the limit it bounces on the wall for up to 1.5 s
+        // (measured: in contact every sample after 1.54 s).
+        let (rig, rom, _) = backward_whirl_runs(chain, id, factor * rpm, 8.0);
+        for (engine, s) in [("rig", &rig), ("rom", &rom)] {
+            let c = whirl_metrics(&s[s.len() / 2..]).contact;
+            let (name, reference, tol, reason) = if above {
+                (
+                    "above",
+                    0.99,
+                    Tolerance::AtLeast,
+                    "20 % above the limit the normal force is 44 % of m_eff delta omega_n^2 (0.28 N), far above the imbalance's and its weight's oscillating forces (under 0.05 N): sustained contact once the start's bouncing is over (second half of 8 s)",
+                )
+            } else {
+                (
+                    "below",
+                    0.5,
+                    Tolerance::AtMost,
+                    "20 % below the limit the rotor leaves the wall at once and orbits freely between 0.8 delta and delta, touching only at the far point: mostly free",
+                )
+            };
+            out.push(Check::new(
+                SUITE,
+                format!("rolling-limit-{name}-{engine}"),
+                format!(
+                    "contact fraction of rolling backward whirl started at {factor} x the lowest rolling speed ({:.2} rpm)",
+                    factor * rpm
+                ),
+                c,
+                reference,
+                format!(
+                    "rolling lasts only above Omega = omega_n (D-d)/d = {rpm:.2} rpm (omega_n = {:.3} rad/s, the rig's first lateral mode with gravity)",
+                    id.lateral_frequency
+                ),
+                tol,
+                reason,
+            ));
+        }
+    }
+    out
 }
 
 /// Writes the comparison's figures and one Rerun recording (`validation.rrd`)
@@ -460,15 +564,44 @@ pub fn checks(fast: bool, outputs: Option<&Path>, progress: &mut dyn FnMut(&str)
         "sustained rolling contact",
     ));
     if !fast {
+        out.extend(rolling_existence_checks(&chain, &id, progress));
         let (from, step) = (48.0, 4.0);
         let speeds: Vec<f64> = (0..10).map(|k| from + step * k as f64).collect();
-        progress("cross: both engines at 10 drive speeds, 48-84 rpm, 30 s each from rest (rig: about 4 min on 2 cores)");
-        let pairs = speed_sweep(&id, &speeds, 30.0, 10.0, true);
-        out.extend(speed_sweep_checks(&pairs, step, true));
+        progress("cross: both engines at 10 drive speeds, 48-84 rpm, 30 s each from rest (rig: about 80 s on 2 cores)");
+        let gravity = speed_sweep(&id, &speeds, 30.0, 10.0, true, 0.0);
+        let g = "gravity on; the ROM identified with gravity";
+        out.extend(speed_sweep_checks(&gravity, step, "gravity", g));
         progress("cross: the same without gravity (the ROM identified without gravity)");
         let id0 = crate::reduce::identify_with(&chain, false);
-        let pairs = speed_sweep(&id0, &speeds, 30.0, 10.0, false);
-        out.extend(speed_sweep_checks(&pairs, step, false));
+        let plain = speed_sweep(&id0, &speeds, 30.0, 10.0, false, 0.0);
+        let n = "no gravity; the ROM identified without";
+        out.extend(speed_sweep_checks(&plain, step, "no-gravity", n));
+        // The rig loses a few per cent of the rotor's speed at each impact
+        // (into the rod's higher modes and the disc's tilt); the one-mode ROM
+        // bounces elastically. Give the ROM a contact damper with the rig's
+        // measured restitution and compare again.
+        let cor = crate::rapier::bench::impact(1e-4, 0.2).restitution;
+        let c_p = damping_for_restitution(cor, id.params.k_p, id.params.m + id.params.m_b);
+        progress(&format!(
+            "cross: the ROM again with the rig's impact restitution {cor:.4} (contact damping {c_p:.2} N s/m)"
+        ));
+        let matched = format!(
+            "the ROM's contact damping {c_p:.2} N s/m gives it the rig's measured coefficient of restitution {cor:.4}"
+        );
+        let gm = rom_again(&gravity, &id, 30.0, 10.0, c_p);
+        out.extend(speed_sweep_checks(
+            &gm,
+            step,
+            "gravity-matched-restitution",
+            &format!("{g}; {matched}"),
+        ));
+        let nm = rom_again(&plain, &id0, 30.0, 10.0, c_p);
+        out.extend(speed_sweep_checks(
+            &nm,
+            step,
+            "no-gravity-matched-restitution",
+            &format!("{n}; {matched}"),
+        ));
         // Without gravity: with it, the imbalance's weight tilts the hanging
         // disc (a moment m_b g e, rotating with the rotor) and moves its
         // centre about 1 mm away from the imbalance, which cancels most of

@@ -51,9 +51,14 @@ pub fn checks(fast: bool, progress: &mut dyn FnMut(&str)) -> Vec<Check> {
         ("exp-fig-4.1e-61.7g-130rpm.toml", Expect::Contact, "Fig. 4.1e / 4.3b: 61.7 g keeps contact up to about 130 rpm"),
     ];
     let mut backward_ratio = None;
-    for (file, expect, source) in cases {
-        progress(&format!("experiments: {file}"));
-        let Some(s) = stats(file) else {
+    progress(&format!(
+        "experiments: {} rig runs of 20 s (scenarios/exp-*.toml), in parallel",
+        cases.len()
+    ));
+    use rayon::prelude::*;
+    let results: Vec<Option<Statistics>> = cases.par_iter().map(|c| stats(c.0)).collect();
+    for ((file, expect, source), result) in cases.into_iter().zip(results) {
+        let Some(s) = result else {
             out.push(Check::new(
                 SUITE,
                 file,

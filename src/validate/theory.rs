@@ -129,10 +129,15 @@ pub fn checks(fast: bool, progress: &mut dyn FnMut(&str)) -> Vec<Check> {
         let k = crate::reduce::static_lateral_stiffness(&chain, false);
         let omega_n = crate::reduce::lateral_frequency(&chain, false);
         let m_t = k / (omega_n * omega_n);
-        for r in [0.5, 0.8, 1.5, 2.0] {
+        use rayon::prelude::*;
+        let ratios = [0.5, 0.8, 1.5, 2.0];
+        let runs: Vec<Vec<Sample>> = ratios
+            .par_iter()
+            .map(|r| rig_jeffcott(&rig, r * omega_n, 30.0))
+            .collect();
+        for (r, s) in ratios.into_iter().zip(&runs) {
             let omega = r * omega_n;
-            let s = rig_jeffcott(&rig, omega, 30.0);
-            let (a, ph) = synchronous(&s, omega, 5.0);
+            let (a, ph) = synchronous(s, omega, 5.0);
             out.push(Check::new(
                 SUITE,
                 format!("jeffcott-rig-r{r}"),
