@@ -102,6 +102,10 @@ pub fn checks(progress: &mut dyn FnMut(&str)) -> Vec<Check> {
     out
 }
 
+/// One run of a panel: drive speed \[rpm\], spread of its dots \[m\]
+/// (infinite for a run without dots) and their mean rho \[m\].
+pub type PanelRun = (f64, f64, f64);
+
 /// What one panel of the Figs. 4.6-4.8 grid (one m_b and mu) shows along
 /// the drive speed.
 #[derive(Debug, Clone, PartialEq)]
@@ -134,7 +138,7 @@ pub fn panels(
         .iter()
         .position(|k| *k == SPEED_KEY)
         .expect("a speed axis");
-    let mut out: Vec<(String, Vec<(f64, f64, f64)>)> = Vec::new();
+    let mut out: Vec<(String, Vec<PanelRun>)> = Vec::new();
     for r in results {
         let name = keys
             .iter()
@@ -170,10 +174,8 @@ pub fn panels(
         .collect()
 }
 
-/// One panel from its runs in speed order, each `(rpm, dots' spread, dots'
-/// mean rho)` (spread infinite for a run without dots), by the rules of
-/// [`Panel`].
-pub fn read_panel(name: String, runs: &[(f64, f64, f64)], clearance: f64) -> Panel {
+/// One panel from its runs in speed order, by the rules of [`Panel`].
+pub fn read_panel(name: String, runs: &[PanelRun], clearance: f64) -> Panel {
     let mut erratic: Option<(usize, usize)> = None;
     let mut k = 0;
     while k < runs.len() {
@@ -189,8 +191,8 @@ pub fn read_panel(name: String, runs: &[(f64, f64, f64)], clearance: f64) -> Pan
         k += 1;
     }
     let top = erratic.map(|(_, b)| runs[b].0);
-    let above = |x: &&(f64, f64, f64)| top.is_some_and(|e| x.0 > e);
-    let closed = |x: &&(f64, f64, f64)| x.1 < 0.05 * clearance;
+    let above = |x: &&PanelRun| top.is_some_and(|e| x.0 > e);
+    let closed = |x: &&PanelRun| x.1 < 0.05 * clearance;
     let closes_up = runs.iter().filter(above).find(closed).map(|x| (x.0, x.2));
     let centre = runs
         .iter()

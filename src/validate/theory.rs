@@ -56,6 +56,47 @@ fn rom_jeffcott(p: &RomParams, r: f64, duration: f64) -> Vec<Sample> {
     m.samples
 }
 
+/// The equilibrium checks of eq. 3.53: the modified 4-DOF model with light
+/// damping, no drive torque, released off its rest position, settles at
+/// `rho = (K_r rho0 + lambda K_p delta) / (K_r + lambda K_p)`, without
+/// contact (rho0 inside the clearance) and pressed into the wall (rho0
+/// beyond it).
+fn equilibrium_checks() -> Vec<Check> {
+    let mut out = Vec::new();
+    for (rho0, contact) in [(0.010, false), (0.0205, true)] {
+        let text = format!(
+            "schema = 1\nmodel = \"rom.liao4\"\nduration = 60.0\n[rig]\ntable = \"table-3.3\"\n\
+             rho0 = {rho0:?}\nc_r = 2.0\nc_t = 2.0\nc_tor = 0.05\n[contact]\npair = \"rubber-aluminium\"\n\
+             damping = 20.0\n[drive]\ntorque = 0.0\n[initial]\nrho = 0.005\nphi = 0.2\nalpha = 0.3\n"
+        );
+        let sc = crate::scenario::parse(&text, "<equilibrium>", "equilibrium")
+            .expect("a valid equilibrium scenario");
+        let mut m = Memory::default();
+        crate::run::run_into(&sc, &mut m).expect("memory sink");
+        let p = sc.params;
+        let last = m.samples.last().map_or(f64::NAN, |s| s.rho);
+        let expected = crate::eigen::equilibrium_rho(p.k_r, p.rho0, p.k_p, p.clearance(), contact);
+        out.push(Check::new(
+            SUITE,
+            if contact {
+                "equilibrium-eq-3.53-contact"
+            } else {
+                "equilibrium-eq-3.53-free"
+            },
+            "rho after 60 s, damped, no drive torque [m]",
+            last,
+            expected,
+            format!(
+                "eq. 3.53 (rho0 = {rho0} m, {}; rom.liao4, Table 3.3)",
+                if contact { "pressed into the wall, lambda = 1" } else { "no contact, lambda = 0" }
+            ),
+            Tolerance::Absolute { value: 1e-7 },
+            "the slowest mode decays as exp(-c t / 2 m) (about e^-80 after 60 s); what remains is the integrator's tolerance",
+        ));
+    }
+    out
+}
+
 fn rig_jeffcott(rig: &Rig, omega: f64, duration: f64) -> Vec<Sample> {
     let law = ContactLaw {
         k_p: rig.shell.contact_stiffness,
@@ -123,6 +164,8 @@ pub fn checks(fast: bool, progress: &mut dyn FnMut(&str)) -> Vec<Check> {
             "no damping: the phase jumps from 0 to pi; 0.02 rad bounds the demodulation error",
         ));
     }
+    progress("theory: equilibrium of eq. 3.53 (rom.liao4)");
+    out.extend(equilibrium_checks());
     if !fast {
         progress("theory: Jeffcott response of the rig (4 runs of 30 s, no gravity)");
         let chain = chain_of(&rig);
