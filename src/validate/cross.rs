@@ -177,33 +177,43 @@ pub struct SpeedPair {
     pub rom: crate::sweep::PointResult,
 }
 
-/// The scenario texts of [`speed_sweep`]: the built-in lab rig and the ROM
-/// identified from it, rubber-aluminium, `m_b` = 28 g, both from rest at
-/// each speed (independent runs); `gravity` on the rig (identify the ROM
-/// with the same setting); `rom_damping` the ROM's contact damping
-/// \[N s/m\] (the rig's is zero).
-pub fn speed_sweep_texts(
-    id: &Identified,
-    speeds: &[f64],
-    duration: f64,
-    transient: f64,
-    gravity: bool,
-    rom_damping: f64,
-) -> (String, String) {
+/// How a ROM-vs-rig speed sweep runs: the lab rig and the ROM identified
+/// from it, rubber-aluminium, `m_b` of the identification, both from rest at
+/// each speed (independent runs).
+#[derive(Debug, Clone, Copy)]
+pub struct SpeedSweep<'a> {
+    /// Drive speeds \[rpm\].
+    pub speeds: &'a [f64],
+    /// Simulated time per run \[s\].
+    pub duration: f64,
+    /// Start of the statistics window \[s\].
+    pub transient: f64,
+    /// Gravity on the rig (identify the ROM with the same setting).
+    pub gravity: bool,
+    /// The ROM's contact damping \[N s/m\] (the rig's is zero).
+    pub rom_damping: f64,
+}
+
+/// The scenario texts (rig, ROM) of a [`SpeedSweep`].
+pub fn speed_sweep_texts(id: &Identified, sw: &SpeedSweep) -> (String, String) {
     let tail = format!(
-        "[output]\nsample_rate = 200.0\ntransient = {transient:?}\n\n[sweep]\nmode = \"independent\"\ndrive.speed_rpm = {speeds:?}\n"
+        "[output]\nsample_rate = 200.0\ntransient = {:?}\n\n[sweep]\nmode = \"independent\"\ndrive.speed_rpm = {:?}\n",
+        sw.transient, sw.speeds
     );
     let rig = format!(
-        "schema = 1\nname = \"cross-sweep-rig\"\nmodel = \"rapier\"\nduration = {duration:?}\n\n\
-         [rig]\nm_b = {m_b:?}\n\n[contact]\nlaw = \"switch\"\npair = \"rubber-aluminium\"\n\n\
-         [drive]\nspeed_rpm = 60.0\n\n[rapier]\ngravity = {gravity}\n\n{tail}",
-        m_b = id.params.m_b
+        "schema = 1\nname = \"cross-sweep-rig\"\nmodel = \"rapier\"\nduration = {:?}\n\n\
+         [rig]\nm_b = {:?}\n\n[contact]\nlaw = \"switch\"\npair = \"rubber-aluminium\"\n\n\
+         [drive]\nspeed_rpm = 60.0\n\n[rapier]\ngravity = {}\n\n{tail}",
+        sw.duration, id.params.m_b, sw.gravity
     );
     let rom = crate::reduce::rom_scenario(id, "lab rig", "rom.exact3", 60.0, "rubber-aluminium")
-        .replace("duration = 60.0", &format!("duration = {duration:?}"))
+        .replace("duration = 60.0", &format!("duration = {:?}", sw.duration))
         .replace(
             "pair = \"rubber-aluminium\"",
-            &format!("pair = \"rubber-aluminium\"\ndamping = {rom_damping:?}"),
+            &format!(
+                "pair = \"rubber-aluminium\"\ndamping = {:?}",
+                sw.rom_damping
+            ),
         )
         + "\n"
         + &tail;
@@ -222,40 +232,27 @@ fn run_grid(text: &str, name: &str) -> Vec<crate::sweep::PointResult> {
         .collect()
 }
 
-/// Both engines at each drive speed of `speeds`, from rest (the rig and the
-/// ROM identified from it, with or without gravity; runs in parallel,
-/// results in speed order). `rom_damping` as in [`speed_sweep_texts`].
-pub fn speed_sweep(
-    id: &Identified,
-    speeds: &[f64],
-    duration: f64,
-    transient: f64,
-    gravity: bool,
-    rom_damping: f64,
-) -> Vec<SpeedPair> {
-    let (rig_text, rom_text) =
-        speed_sweep_texts(id, speeds, duration, transient, gravity, rom_damping);
+/// Both engines at each drive speed of a [`SpeedSweep`] (runs in parallel,
+/// results in speed order).
+pub fn speed_sweep(id: &Identified, sw: &SpeedSweep) -> Vec<SpeedPair> {
+    let (rig_text, rom_text) = speed_sweep_texts(id, sw);
     let (rig, rom) = rayon::join(
         || run_grid(&rig_text, "cross-sweep-rig"),
         || run_grid(&rom_text, "cross-sweep-rom"),
     );
-    pair_up(speeds, rig, rom)
+    pair_up(sw.speeds, rig, rom)
 }
 
-/// The ROM's runs of [`speed_sweep`] again with another contact damping,
-/// beside the rig's runs of `pairs`.
-pub fn rom_again(
-    pairs: &[SpeedPair],
-    id: &Identified,
-    duration: f64,
-    transient: f64,
-    rom_damping: f64,
-) -> Vec<SpeedPair> {
-    let speeds: Vec<f64> = pairs.iter().map(|p| p.rpm).collect();
-    // The gravity flag only sets the rig's text, which is not run again.
-    let (_, rom_text) = speed_sweep_texts(id, &speeds, duration, transient, true, rom_damping);
+/// The ROM's runs of `sw` again (its `rom_damping`, say), beside the rig's
+/// runs of `pairs` (made with the same speeds).
+pub fn rom_again(pairs: &[SpeedPair], id: &Identified, sw: &SpeedSweep) -> Vec<SpeedPair> {
+    let (_, rom_text) = speed_sweep_texts(id, sw);
     let rom = run_grid(&rom_text, "cross-sweep-rom");
-    pair_up(&speeds, pairs.iter().map(|p| p.rig.clone()).collect(), rom)
+    pair_up(
+        sw.speeds,
+        pairs.iter().map(|p| p.rig.clone()).collect(),
+        rom,
+    )
 }
 
 fn pair_up(
@@ -568,12 +565,23 @@ pub fn checks(fast: bool, outputs: Option<&Path>, progress: &mut dyn FnMut(&str)
         let (from, step) = (48.0, 4.0);
         let speeds: Vec<f64> = (0..10).map(|k| from + step * k as f64).collect();
         progress("cross: both engines at 10 drive speeds, 48-84 rpm, 30 s each from rest (rig: about 80 s on 2 cores)");
-        let gravity = speed_sweep(&id, &speeds, 30.0, 10.0, true, 0.0);
+        let sw = SpeedSweep {
+            speeds: &speeds,
+            duration: 30.0,
+            transient: 10.0,
+            gravity: true,
+            rom_damping: 0.0,
+        };
+        let gravity = speed_sweep(&id, &sw);
         let g = "gravity on; the ROM identified with gravity";
         out.extend(speed_sweep_checks(&gravity, step, "gravity", g));
         progress("cross: the same without gravity (the ROM identified without gravity)");
         let id0 = crate::reduce::identify_with(&chain, false);
-        let plain = speed_sweep(&id0, &speeds, 30.0, 10.0, false, 0.0);
+        let sw0 = SpeedSweep {
+            gravity: false,
+            ..sw
+        };
+        let plain = speed_sweep(&id0, &sw0);
         let n = "no gravity; the ROM identified without";
         out.extend(speed_sweep_checks(&plain, step, "no-gravity", n));
         // The rig loses a few per cent of the rotor's speed at each impact
@@ -588,14 +596,28 @@ pub fn checks(fast: bool, outputs: Option<&Path>, progress: &mut dyn FnMut(&str)
         let matched = format!(
             "the ROM's contact damping {c_p:.2} N s/m gives it the rig's measured coefficient of restitution {cor:.4}"
         );
-        let gm = rom_again(&gravity, &id, 30.0, 10.0, c_p);
+        let gm = rom_again(
+            &gravity,
+            &id,
+            &SpeedSweep {
+                rom_damping: c_p,
+                ..sw
+            },
+        );
         out.extend(speed_sweep_checks(
             &gm,
             step,
             "gravity-matched-restitution",
             &format!("{g}; {matched}"),
         ));
-        let nm = rom_again(&plain, &id0, 30.0, 10.0, c_p);
+        let nm = rom_again(
+            &plain,
+            &id0,
+            &SpeedSweep {
+                rom_damping: c_p,
+                ..sw0
+            },
+        );
         out.extend(speed_sweep_checks(
             &nm,
             step,
