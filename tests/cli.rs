@@ -2,18 +2,9 @@
 //! file, key, value, rule and line), divergence (exit code 1, samples kept whole).
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn drillsim() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_drillsim"))
-}
-
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("drillsim-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod support;
+use support::{drillsim, tmpdir};
 
 const GOOD: &str = r#"schema = 1
 model = "rom.liao4"

@@ -17,16 +17,8 @@ use std::sync::OnceLock;
 const RERUN_VERSION: &str = "0.36.3";
 const SDK: &str = "rerun-sdk[datafusion]==0.36.3";
 
-fn drillsim() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_drillsim"))
-}
-
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("drillsim-rr-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod support;
+use support::{drillsim, tmpdir};
 
 fn text(o: &Output) -> String {
     format!(

@@ -4,18 +4,10 @@
 //! chains, and the figures.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn drillsim() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_drillsim"))
-}
-
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("drillsim-sweep-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod support;
+use support::{drillsim, tmpdir};
 
 /// A small, fast grid: rom.exact3, 4 s runs, 3 speeds x 2 mu x 2 m_b.
 const BASE: &str = r#"schema = 1

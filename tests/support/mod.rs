@@ -1,6 +1,7 @@
-//! Test support: a Python virtual environment with pinned packages, made on
-//! first use (so `cargo test --release` works on a fresh machine with
-//! python3 and network access) and reused afterwards.
+//! Test support: the binary under test, fresh temporary folders, and a
+//! Python virtual environment with pinned packages, made on first use (so
+//! `cargo test --release` works on a fresh machine with python3 and network
+//! access) and reused afterwards.
 //!
 //! `DRILLSIM_VENV` names the folder (`.ci/run` keeps it beside the build
 //! cache); by default it is `target/tmp/drillsim-venv`. A venv that cannot be
@@ -10,6 +11,24 @@
 
 use std::path::PathBuf;
 use std::process::Command;
+
+/// The `drillsim` binary of this build.
+pub fn drillsim() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_drillsim"))
+}
+
+/// A fresh, empty folder for one test: `drillsim-<test file>-<pid>-<name>`
+/// in the system's temporary folder.
+pub fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!(
+        "drillsim-{}-{}-{name}",
+        env!("CARGO_CRATE_NAME"),
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
 
 /// The venv folder.
 pub fn venv_dir() -> PathBuf {
