@@ -440,6 +440,8 @@ fn main() -> ExitCode {
             println!("{:<28} {:>14.5}", "d [m]", p.rotor_diameter);
             println!("{:<28} {:>14.1}", "K_p [N/m]", p.k_p);
             println!("{:<28} {:>14.5}", "rho0 [m]", p.rho0);
+            println!("{:<28} {:>14.4}  the rig's rotor thrown at the wall at 0.2 m/s (no gravity, friction, imbalance)", "impact restitution", id.impact_restitution);
+            println!("{:<28} {:>14.4}  gives the one-mode ROM that restitution (c = 2 zeta sqrt(K_p (m + m_b)))", "contact damping [N s/m]", id.contact_damping);
             let text = drillsim::reduce::rom_scenario(
                 &id,
                 &urdf.display().to_string(),

@@ -7,6 +7,9 @@
 //! gravity on as in the rig): K_r = K_t (the rod is round) and K_tor. Masses
 //! and inertias come from the URDF's bodies (the rotor body carries the disc
 //! and the lower half segment), D, d and K_p from the shell and the rotor.
+//! The contact damping of the ROM scenario comes from an impact test on the
+//! rig: the one-mode ROM gets the rig's coefficient of restitution, whose
+//! loss is the energy the impact puts into the modes the ROM does not have.
 
 use crate::contact::{ContactLaw, FrictionLaw};
 use crate::params::RomParams;
@@ -44,6 +47,23 @@ pub struct Identified {
     pub tensioned_cantilever: f64,
     /// Beam theory: GJ / L \[N m/rad\].
     pub torsion_beam: f64,
+    /// The rig's coefficient of restitution at the shell: the rotor thrown
+    /// at the wall at 0.2 m/s (no gravity, friction or imbalance) loses part
+    /// of its speed into the rod's higher modes and the disc's tilt.
+    pub impact_restitution: f64,
+    /// The contact damping that gives the one-mode ROM that restitution
+    /// ([`damping_for_restitution`]) \[N s/m\]; the ROM scenario of
+    /// [`rom_scenario`] uses it.
+    pub contact_damping: f64,
+}
+
+/// The contact damping that gives a one-mode rotor of mass `m` on a contact
+/// of stiffness `k_p` the coefficient of restitution `cor` \[N s/m\]
+/// (`zeta = -ln e / sqrt(pi^2 + ln^2 e)`, `c = 2 zeta sqrt(k_p m)`).
+pub fn damping_for_restitution(cor: f64, k_p: f64, m: f64) -> f64 {
+    let l = cor.clamp(1e-12, 1.0).ln();
+    let zeta = -l / (std::f64::consts::PI.powi(2) + l * l).sqrt();
+    2.0 * zeta * (k_p * m).sqrt()
 }
 
 fn damped(chain: &Chain) -> Chain {
@@ -239,6 +259,9 @@ pub fn identify_with(chain: &Chain, gravity: bool) -> Identified {
     let (ei, gj) = (kb * dl, kt * dl);
     let t = chain.bodies[chain.rotor.body].mass * crate::rig::GRAVITY;
     let kk = (t / ei).sqrt();
+    let mut plain = chain.clone();
+    let _ = plain.set_imbalance(0.0, 0.0);
+    let impact_restitution = crate::rapier::bench::impact_on(&plain, 1e-4, 0.2).restitution;
     Identified {
         params,
         rotor_body_mass,
@@ -252,11 +275,18 @@ pub fn identify_with(chain: &Chain, gravity: bool) -> Identified {
         cantilever: 3.0 * ei / length.powi(3),
         tensioned_cantilever: t * kk / (kk * length - (kk * length).tanh()),
         torsion_beam: gj / length,
+        impact_restitution,
+        contact_damping: damping_for_restitution(
+            impact_restitution,
+            params.k_p,
+            params.m + params.m_b,
+        ),
     }
 }
 
 /// A ROM scenario (TOML) that uses identified parameters: `model` at
-/// `speed_rpm` with the friction `pair`, 60 s.
+/// `speed_rpm` with the friction `pair` and the identified contact damping
+/// (the rig's impact restitution), 60 s.
 pub fn rom_scenario(
     id: &Identified,
     source: &str,
@@ -264,12 +294,29 @@ pub fn rom_scenario(
     speed_rpm: f64,
     pair: &str,
 ) -> String {
+    let contact = format!(
+        "# The contact damper gives the one-mode ROM the rig's impact restitution\n\
+         # {:.4} (its rod's higher modes and the disc's tilt take the rest).\n\
+         law = \"switch\"\npair = \"{pair}\"\ndamping = {:?}",
+        id.impact_restitution, id.contact_damping
+    );
+    rom_scenario_with_contact(id, source, model, speed_rpm, &contact)
+}
+
+/// [`rom_scenario`] with the body of its `[contact]` table given.
+pub fn rom_scenario_with_contact(
+    id: &Identified,
+    source: &str,
+    model: &str,
+    speed_rpm: f64,
+    contact: &str,
+) -> String {
     let p = &id.params;
     format!(
         "# A reduced-order model of the rig in {source}, identified by `drillsim reduce`:\n\
          # stiffnesses from static tests on the multibody model (gravity on), the lateral\n\
          # mass from its first lateral mode, inertias from its bodies, D, d and K_p from\n\
-         # its shell.\n\
+         # its shell, the contact damping from the rig's impact restitution.\n\
          # What to look for: compare with the rig's run of the same drive and friction.\n\
          schema = 1\n\
          name = \"reduced\"\n\
@@ -279,7 +326,7 @@ pub fn rom_scenario(
          m = {m}\nm_b = {m_b}\ne = {e}\ni1 = {i1}\ni2 = {i2}\ni3 = {i3}\n\
          k_r = {k_r}\nk_t = {k_t}\nk_tor = {k_tor}\nk_p = {k_p}\n\
          shell_diameter = {sd}\nrotor_diameter = {rd}\nrho0 = {rho0}\n\n\
-         [contact]\nlaw = \"switch\"\npair = \"{pair}\"\n\n\
+         [contact]\n{contact}\n\n\
          [drive]\nspeed_rpm = {speed_rpm}\n\n\
          [initial]\nrho = {rho_init}\n",
         m = p.m,

@@ -71,3 +71,63 @@ rho = 0.001
     drillsim::run::run_into(&sc, &mut m).unwrap();
     assert_eq!(m.outcome, Some(drillsim::record::Outcome::Completed));
 }
+
+/// The identified contact damping gives the ROM the rig's impact
+/// restitution: the ROM thrown at the wall with it bounces back at the
+/// rig's measured fraction of its speed (the damped-oscillator formula
+/// against the integrated ROM).
+#[test]
+fn the_identified_contact_damping_gives_the_rom_the_rigs_restitution() {
+    let chain = chain_of(&Rig::lab());
+    let id = drillsim::reduce::identify(&chain);
+    assert!(
+        id.impact_restitution > 0.9 && id.impact_restitution < 1.0,
+        "the rig loses a little at an impact: {}",
+        id.impact_restitution
+    );
+    let p = &id.params;
+    let delta = p.clearance();
+    let text = drillsim::reduce::rom_scenario_with_contact(
+        &id,
+        "lab rig",
+        "rom.exact3",
+        0.0,
+        &format!("mu_s = 0.0\nmu_k = 0.0\ndamping = {:?}", id.contact_damping),
+    )
+    .replace("m_b = 0.028", "m_b = 0.0")
+    .replace("duration = 60.0", "duration = 0.03");
+    let head = text.split("[initial]").next().unwrap();
+    let text = format!(
+        "{head}[initial]\nrho = {:?}\nrho_dot = 0.2\n[output]\nsample_rate = 100000.0\n[integrator]\nrtol = 1e-10\natol = 1e-12\n",
+        delta - 5e-4
+    );
+    let sc = drillsim::scenario::parse(&text, "<impact>", "impact").unwrap();
+    let mut m = drillsim::record::Memory::default();
+    let rep = drillsim::run::run_into(&sc, &mut m).unwrap();
+    assert_eq!(
+        rep.outcome,
+        drillsim::record::Outcome::Completed,
+        "a frictionless impact runs through"
+    );
+    // Speeds just before the first contact sample and at separation, as
+    // `rapier::bench::impact` measures the rig's.
+    let first = m.samples.iter().position(|s| s.f_n > 0.0).expect("contact");
+    let v_in = m.samples[first - 1].rho_dot;
+    let out = m.samples[first..]
+        .iter()
+        .find(|s| s.f_n <= 0.0)
+        .expect("the rotor bounces back");
+    let cor = -out.rho_dot / v_in;
+    eprintln!(
+        "ROM restitution {cor:.5} with {:.3} N s/m; the rig's {:.5}",
+        id.contact_damping, id.impact_restitution
+    );
+    // The formula leaves out the rod's spring during the 5 ms contact and
+    // the separation at F_n = 0 (before the penetration is back to zero);
+    // both act alike on the two engines' measured restitutions.
+    assert!(
+        (cor / id.impact_restitution - 1.0).abs() < 2e-3,
+        "{cor} vs {}",
+        id.impact_restitution
+    );
+}

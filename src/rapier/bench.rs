@@ -5,6 +5,7 @@
 
 use super::{RapierSettings, RigSim};
 use crate::contact::{ContactLaw, FrictionLaw};
+use crate::rig::chain::Chain;
 use crate::rig::urdf::chain_of;
 use crate::rig::Rig;
 use crate::rom::engine::Drive;
@@ -41,34 +42,34 @@ pub struct Impact {
     pub restitution: f64,
 }
 
-fn frictionless(rig: &Rig) -> ContactLaw {
-    ContactLaw {
-        k_p: rig.shell.contact_stiffness,
-        c_p: 0.0,
-        friction: FrictionLaw::Switch {
-            mu_s: 0.0,
-            mu_k: 0.0,
-        },
-    }
-}
-
-/// Throws the rotor (no gravity, top held, no friction) at the wall from
-/// 0.5 mm away at `speed` and measures the contact.
+/// Throws the lab rig's rotor (no gravity, top held, no friction, no
+/// imbalance) at the wall from 0.5 mm away at `speed` and measures the
+/// contact.
 pub fn impact(dt: f64, speed: f64) -> Impact {
     let mut rig = Rig::lab();
     rig.imbalance.mass = 0.0;
+    impact_on(&chain_of(&rig), dt, speed)
+}
+
+/// [`impact`] on any chain (its imbalance, if any, is left on; the shell's
+/// contact damping is not used: the restitution measured is the rig's own).
+pub fn impact_on(chain: &Chain, dt: f64, speed: f64) -> Impact {
     let settings = RapierSettings {
         dt,
         gravity: false,
         ..RapierSettings::default()
     };
-    let mut sim = RigSim::new(
-        &chain_of(&rig),
-        frictionless(&rig),
-        Drive::constant_speed(0.0),
-        settings,
-    );
-    sim.displace_rotor(rig.clearance() - 5e-4, 0.0);
+    let law = ContactLaw {
+        k_p: chain.shell.stiffness,
+        c_p: 0.0,
+        friction: FrictionLaw::Switch {
+            mu_s: 0.0,
+            mu_k: 0.0,
+        },
+    };
+    let mut sim = RigSim::new(chain, law, Drive::constant_speed(0.0), settings);
+    let clearance = chain.shell.inner_radius - chain.rotor.radius;
+    sim.displace_rotor(clearance - 5e-4, 0.0);
     sim.give_rotor_velocity(speed, 0.0);
     let (mut first, mut last, mut masses) = (None, None, Vec::new());
     let mut v_in = speed;
@@ -95,7 +96,7 @@ pub fn impact(dt: f64, speed: f64) -> Impact {
     Impact {
         dt,
         duration,
-        expected: std::f64::consts::PI * (m / rig.shell.contact_stiffness).sqrt(),
+        expected: std::f64::consts::PI * (m / chain.shell.stiffness).sqrt(),
         effective_mass: m,
         restitution: -sim.rotor_centre_velocity().x / v_in,
     }

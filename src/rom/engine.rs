@@ -380,6 +380,10 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
 
     fn contact_mode(&self, t: f64, y: &Phase<N>, slip: f64) -> Mode {
         match self.law.friction {
+            // Frictionless: no stick phase to enter (with mu_s = 0 the stick
+            // test and the break-away guard would trade modes forever at zero
+            // slip); the tangential motion is free.
+            FrictionLaw::Switch { mu_s, mu_k } if mu_s == 0.0 && mu_k == 0.0 => Mode::Contact,
             FrictionLaw::Switch { .. } => {
                 if slip.abs() <= STICK_SPEED {
                     let e = self.evaluate(t, y, Mode::Stick);

@@ -89,12 +89,12 @@ fn rom_text(
     duration: f64,
     initial: &str,
 ) -> String {
-    let base = crate::reduce::rom_scenario(id, "lab rig", "rom.exact3", rpm, "rubber-rubber")
-        .replace("duration = 60.0", &format!("duration = {duration:?}"))
-        .replace(
-            "pair = \"rubber-rubber\"",
-            &format!("mu_s = {:?}\nmu_k = {:?}\ndamping = {c_p:?}", mu.0, mu.1),
-        );
+    let contact = format!(
+        "law = \"switch\"\nmu_s = {:?}\nmu_k = {:?}\ndamping = {c_p:?}",
+        mu.0, mu.1
+    );
+    let base = crate::reduce::rom_scenario_with_contact(id, "lab rig", "rom.exact3", rpm, &contact)
+        .replace("duration = 60.0", &format!("duration = {duration:?}"));
     let head = base.split("[initial]").next().unwrap_or("").to_string();
     format!("{head}[initial]\n{initial}\n[output]\nsample_rate = 200.0\ntransient = 0.5\n[integrator]\nrtol = 1e-10\natol = 1e-12\n")
 }
@@ -206,15 +206,12 @@ pub fn speed_sweep_texts(id: &Identified, sw: &SpeedSweep) -> (String, String) {
          [drive]\nspeed_rpm = 60.0\n\n[rapier]\ngravity = {}\n\n{tail}",
         sw.duration, id.params.m_b, sw.gravity
     );
-    let rom = crate::reduce::rom_scenario(id, "lab rig", "rom.exact3", 60.0, "rubber-aluminium")
+    let contact = format!(
+        "law = \"switch\"\npair = \"rubber-aluminium\"\ndamping = {:?}",
+        sw.rom_damping
+    );
+    let rom = crate::reduce::rom_scenario_with_contact(id, "lab rig", "rom.exact3", 60.0, &contact)
         .replace("duration = 60.0", &format!("duration = {:?}", sw.duration))
-        .replace(
-            "pair = \"rubber-aluminium\"",
-            &format!(
-                "pair = \"rubber-aluminium\"\ndamping = {:?}",
-                sw.rom_damping
-            ),
-        )
         + "\n"
         + &tail;
     (rig, rom)
@@ -265,15 +262,6 @@ fn pair_up(
         .zip(rig.into_iter().zip(rom))
         .map(|(&rpm, (rig, rom))| SpeedPair { rpm, rig, rom })
         .collect()
-}
-
-/// The contact damping that gives a one-mode rotor of mass `m` on a contact
-/// of stiffness `k_p` the coefficient of restitution `cor` \[N s/m\]
-/// (`zeta = -ln e / sqrt(pi^2 + ln^2 e)`, `c = 2 zeta sqrt(k_p m)`).
-pub fn damping_for_restitution(cor: f64, k_p: f64, m: f64) -> f64 {
-    let l = cor.ln();
-    let zeta = -l / (std::f64::consts::PI.powi(2) + l * l).sqrt();
-    2.0 * zeta * (k_p * m).sqrt()
 }
 
 /// The speed-sweep checks: contact onset and top of the contact band, label
@@ -588,8 +576,7 @@ pub fn checks(fast: bool, outputs: Option<&Path>, progress: &mut dyn FnMut(&str)
         // (into the rod's higher modes and the disc's tilt); the one-mode ROM
         // bounces elastically. Give the ROM a contact damper with the rig's
         // measured restitution and compare again.
-        let cor = crate::rapier::bench::impact(1e-4, 0.2).restitution;
-        let c_p = damping_for_restitution(cor, id.params.k_p, id.params.m + id.params.m_b);
+        let (cor, c_p) = (id.impact_restitution, id.contact_damping);
         progress(&format!(
             "cross: the ROM again with the rig's impact restitution {cor:.4} (contact damping {c_p:.2} N s/m)"
         ));
