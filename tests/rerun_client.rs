@@ -20,6 +20,16 @@ const SDK: &str = "rerun-sdk[datafusion]==0.36.3";
 mod support;
 use support::{drillsim, tmpdir};
 
+/// `drillsim run SCENARIO --out OUT [--rerun MODE]`, open to more options.
+fn run_cmd(scenario: &Path, out: &Path, rerun: Option<&str>) -> Command {
+    let mut c = drillsim();
+    c.arg("run").arg(scenario).arg("--out").arg(out);
+    if let Some(mode) = rerun {
+        c.arg("--rerun").arg(mode);
+    }
+    c
+}
+
 fn text(o: &Output) -> String {
     format!(
         "status {:?}\nstdout:\n{}\nstderr:\n{}",
@@ -233,14 +243,7 @@ fn saved_recording_is_accepted_by_the_cli_and_reads_back_equal_to_samples_csv() 
     let d = tmpdir("save");
     let f = d.join("bump.toml");
     std::fs::write(&f, short_default("bump", 0.3, 3.0)).unwrap();
-    let o = drillsim()
-        .arg("run")
-        .arg(&f)
-        .args(["--out"])
-        .arg(d.join("o"))
-        .args(["--rerun", "save"])
-        .output()
-        .unwrap();
+    let o = run_cmd(&f, &d.join("o"), Some("save")).output().unwrap();
     assert!(o.status.success(), "{}", text(&o));
     let rrd = d.join("o/recording.rrd");
     cli_accepts(&rrd);
@@ -367,13 +370,7 @@ fn connect_without_a_viewer_falls_back_to_a_file_and_keeps_the_outputs() {
     let f = d.join("c.toml");
     std::fs::write(&f, short_default("c", 0.3, 1.0)).unwrap();
     let url = format!("rerun+http://127.0.0.1:{}/proxy", free_port());
-    let o = drillsim()
-        .arg("run")
-        .arg(&f)
-        .arg("--out")
-        .arg(d.join("o"))
-        .arg("--rerun")
-        .arg(format!("connect={url}"))
+    let o = run_cmd(&f, &d.join("o"), Some(&format!("connect={url}")))
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", text(&o));
@@ -394,12 +391,7 @@ fn spawn_without_a_viewer_says_how_to_get_one_and_saves_a_file() {
     std::fs::write(&f, short_default("s", 0.3, 1.0)).unwrap();
     let empty = d.join("empty-path");
     std::fs::create_dir_all(&empty).unwrap();
-    let o = drillsim()
-        .arg("run")
-        .arg(&f)
-        .arg("--out")
-        .arg(d.join("o"))
-        .args(["--rerun", "spawn"])
+    let o = run_cmd(&f, &d.join("o"), Some("spawn"))
         .env("PATH", &empty)
         .output()
         .unwrap();
@@ -425,15 +417,13 @@ fn recording_path_that_cannot_be_written_is_refused_before_the_run() {
         (a_file.join("rec.rrd"), "is not a folder"),
         (d.clone(), "is a folder"),
     ] {
-        let o = drillsim()
-            .arg("run")
-            .arg(&f)
-            .arg("--out")
-            .arg(d.join("o"))
-            .arg("--rerun")
-            .arg(format!("save={}", target.display()))
-            .output()
-            .unwrap();
+        let o = run_cmd(
+            &f,
+            &d.join("o"),
+            Some(&format!("save={}", target.display())),
+        )
+        .output()
+        .unwrap();
         assert_eq!(o.status.code(), Some(2), "{}", text(&o));
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(
@@ -453,23 +443,10 @@ fn scenario_key_records_by_default_and_the_command_line_overrides_it() {
         "[output]\nrerun = \"save=k.rrd\"\nframe_rate = 30.0\n",
     );
     std::fs::write(&f, sc).unwrap();
-    let o = drillsim()
-        .arg("run")
-        .arg(&f)
-        .arg("--out")
-        .arg(d.join("o"))
-        .output()
-        .unwrap();
+    let o = run_cmd(&f, &d.join("o"), None).output().unwrap();
     assert!(o.status.success(), "{}", text(&o));
     cli_accepts(&d.join("o/k.rrd"));
-    let o = drillsim()
-        .arg("run")
-        .arg(&f)
-        .arg("--out")
-        .arg(d.join("off"))
-        .args(["--rerun", "off"])
-        .output()
-        .unwrap();
+    let o = run_cmd(&f, &d.join("off"), Some("off")).output().unwrap();
     assert!(o.status.success(), "{}", text(&o));
     assert!(d.join("off/samples.csv").is_file());
     assert!(!d.join("off/k.rrd").exists(), "--rerun off records nothing");
@@ -504,12 +481,7 @@ fn spawned_viewer_that_never_listens_falls_back_to_a_file() {
     let f = d.join("v.toml");
     std::fs::write(&f, short_default("v", 0.3, 1.0)).unwrap();
     let path = format!("{}:/usr/bin:/bin", bin.display());
-    let o = drillsim()
-        .arg("run")
-        .arg(&f)
-        .arg("--out")
-        .arg(d.join("o"))
-        .args(["--rerun", "spawn"])
+    let o = run_cmd(&f, &d.join("o"), Some("spawn"))
         .env("PATH", path)
         .output()
         .unwrap();
@@ -574,15 +546,13 @@ fn connect_streams_to_a_running_viewer() {
     }
     let f = d.join("l.toml");
     std::fs::write(&f, short_default("l", 0.3, 1.0)).unwrap();
-    let o = drillsim()
-        .arg("run")
-        .arg(&f)
-        .arg("--out")
-        .arg(d.join("o"))
-        .arg("--rerun")
-        .arg(format!("connect=rerun+http://127.0.0.1:{port}/proxy"))
-        .output()
-        .unwrap();
+    let o = run_cmd(
+        &f,
+        &d.join("o"),
+        Some(&format!("connect=rerun+http://127.0.0.1:{port}/proxy")),
+    )
+    .output()
+    .unwrap();
     assert!(o.status.success(), "{}", text(&o));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
