@@ -14,7 +14,10 @@
 //!   the PNG figures (see [`outputs`]).
 //!
 //! Runs go through [`crate::run::run_into`], so any engine the scenario names
-//! runs. Results do not depend on the number of threads: each point (or
+//! runs. In a quasi-static chain each point starts from the previous point's
+//! final state, read back from its point file: the polar coordinates and
+//! rates on a ROM, the whole multibody state ([`crate::rapier::RigState`],
+//! `final_rig`) on the rig. Results do not depend on the number of threads: each point (or
 //! quasi-static chain) is computed alone, and the outputs are written in grid
 //! order from the point files.
 
