@@ -214,7 +214,7 @@ pub fn characteristic(
 ) -> std::io::Result<()> {
     let (tmp, target) = paths(dir, "characteristic");
     let (panels, rows, cols) = panels(grid, results);
-    let (xname, x0, x1, _) = x_axis(grid);
+    let (xname, x0, x1, step) = x_axis(grid);
     let delta = base.params.clearance() * 1e3;
     let top = results
         .iter()
@@ -265,7 +265,14 @@ pub fn characteristic(
                     .iter()
                     .position(|v| *v == r.values[last])
                     .unwrap_or(0);
-                let x = x_of(&r.values[last], k);
+                // Run-up and run-down side by side (a fifth of a step
+                // apart), so that hysteresis shows where both sit at one rho.
+                let shift = match r.branch {
+                    Branch::None => 0.0,
+                    Branch::Up => -0.1 * step,
+                    Branch::Down => 0.1 * step,
+                };
+                let x = x_of(&r.values[last], k) + shift;
                 let c = colour_of(&leg, r);
                 let pts = r.dots.iter().map(|d| (x, (d.rho * 1e3).min(top)));
                 if r.branch == Branch::Down {
