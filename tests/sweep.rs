@@ -412,3 +412,45 @@ drive.speed_rpm = [60.0, 70.0]
     let last = m.samples.last().unwrap();
     assert_eq!(second.final_state.unwrap()[0].to_bits(), last.rho.to_bits());
 }
+
+#[test]
+fn an_interrupted_quasi_static_rig_chain_resumes_as_if_never_stopped() {
+    let d = tmpdir("rig-resume");
+    let text = r#"schema = 1
+name = "rig-resume"
+model = "rapier"
+duration = 0.2
+[rig]
+m_b = 0.028
+[contact]
+pair = "rubber-aluminium"
+[drive]
+speed_rpm = 60.0
+[initial]
+rho = 0.015
+[output]
+sample_rate = 500.0
+transient = 0.05
+[sweep]
+mode = "quasi-static"
+drive.speed_rpm = [60.0, 70.0]
+"#;
+    let f = write(&d, "r.toml", text);
+    ok(&sweep(&f, &d.join("a"), &[]));
+    ok(&sweep(&f, &d.join("b"), &[]));
+    // Interrupt b after its first point: the rest of the chain must start
+    // from the first point's file and give the same numbers.
+    for k in 1..3 {
+        std::fs::remove_file(d.join(format!("b/points/{k:06}.json"))).unwrap();
+    }
+    std::fs::remove_file(d.join("b/runs.csv")).unwrap();
+    let s = ok(&sweep(&f, &d.join("b"), &[]));
+    assert!(s.contains("1 already done"), "{s}");
+    for file in ["runs.csv", "poincare.csv"] {
+        assert_eq!(
+            read(&d.join("a").join(file)),
+            read(&d.join("b").join(file)),
+            "{file}"
+        );
+    }
+}

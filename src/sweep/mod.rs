@@ -381,7 +381,11 @@ pub fn sweep(base: &Scenario, opts: &Options) -> Result<SweepReport, SweepError>
                             let r = run_point(p, from);
                             write_point(dir, &r)?;
                             ran += 1;
-                            r
+                            // Go on from the point as its file holds it (the
+                            // JSON float parser may move a last bit), so that
+                            // a resumed chain continues exactly as an
+                            // uninterrupted one.
+                            read_point(dir, p).unwrap_or(r)
                         }
                     };
                     bar.inc(1);
