@@ -352,12 +352,11 @@ fn ranges_and_lists_expand_to_the_values_asked_for() {
     );
 }
 
-#[test]
-fn a_quasi_static_rig_sweep_hands_the_whole_multibody_state_on() {
-    let text = r#"schema = 1
+/// A short quasi-static chain on the rig: up 60, up 70, down 60 rpm.
+const RIG_CHAIN: &str = r#"schema = 1
 name = "rig-qs"
 model = "rapier"
-duration = 0.3
+duration = 0.2
 [rig]
 m_b = 0.028
 [contact]
@@ -368,12 +367,15 @@ speed_rpm = 60.0
 rho = 0.015
 [output]
 sample_rate = 1000.0
-transient = 0.1
+transient = 0.05
 [sweep]
 mode = "quasi-static"
 drive.speed_rpm = [60.0, 70.0]
 "#;
-    let base = drillsim::scenario::parse(text, "rig-qs.toml", "rig-qs").unwrap();
+
+#[test]
+fn a_quasi_static_rig_sweep_hands_the_whole_multibody_state_on() {
+    let base = drillsim::scenario::parse(RIG_CHAIN, "rig-qs.toml", "rig-qs").unwrap();
     let grid = drillsim::sweep::grid::expand(&base).unwrap();
     assert_eq!(grid.points.len(), 3, "up 60, up 70, down 60");
     let first = drillsim::sweep::run_point(&grid.points[0], None);
@@ -416,26 +418,7 @@ drive.speed_rpm = [60.0, 70.0]
 #[test]
 fn an_interrupted_quasi_static_rig_chain_resumes_as_if_never_stopped() {
     let d = tmpdir("rig-resume");
-    let text = r#"schema = 1
-name = "rig-resume"
-model = "rapier"
-duration = 0.2
-[rig]
-m_b = 0.028
-[contact]
-pair = "rubber-aluminium"
-[drive]
-speed_rpm = 60.0
-[initial]
-rho = 0.015
-[output]
-sample_rate = 500.0
-transient = 0.05
-[sweep]
-mode = "quasi-static"
-drive.speed_rpm = [60.0, 70.0]
-"#;
-    let f = write(&d, "r.toml", text);
+    let f = write(&d, "r.toml", RIG_CHAIN);
     ok(&sweep(&f, &d.join("a"), &[]));
     ok(&sweep(&f, &d.join("b"), &[]));
     // Interrupt b after its first point: the rest of the chain must start

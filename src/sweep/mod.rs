@@ -204,6 +204,14 @@ pub fn run_point(p: &Point, prev: Option<&PointResult>) -> PointResult {
     r
 }
 
+/// Runs every point of `grid` in memory, in parallel, each from its
+/// scenario's initial state (a quasi-static grid's chains are not
+/// followed); results in grid order. For checks that want a grid's results
+/// without a sweep folder.
+pub fn run_in_memory(grid: &Grid) -> Vec<PointResult> {
+    grid.points.par_iter().map(|p| run_point(p, None)).collect()
+}
+
 /// Options of a sweep.
 #[derive(Debug, Clone)]
 pub struct Options {

@@ -220,13 +220,8 @@ pub fn speed_sweep_texts(id: &Identified, sw: &SpeedSweep) -> (String, String) {
 /// Runs every point of a sweep scenario's grid from its initial state, in
 /// parallel; results in grid order.
 fn run_grid(text: &str, name: &str) -> Vec<crate::sweep::PointResult> {
-    use rayon::prelude::*;
     let sc = crate::scenario::parse(text, name, name).expect("a valid sweep scenario");
-    let grid = crate::sweep::grid::expand(&sc).expect("a valid grid");
-    grid.points
-        .par_iter()
-        .map(|p| crate::sweep::run_point(p, None))
-        .collect()
+    crate::sweep::run_in_memory(&crate::sweep::grid::expand(&sc).expect("a valid grid"))
 }
 
 /// Both engines at each drive speed of a [`SpeedSweep`] (runs in parallel,

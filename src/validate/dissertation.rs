@@ -212,7 +212,6 @@ pub fn read_panel(name: String, runs: &[PanelRun], clearance: f64) -> Panel {
 /// about 25 s on two cores): in every panel a drive speed where the rotor
 /// returns to the centre.
 pub fn return_to_centre_checks(progress: &mut dyn FnMut(&str)) -> Vec<Check> {
-    use rayon::prelude::*;
     progress("dissertation: Sec. 4.2.3, the Figs. 4.6-4.8 grid on rom.exact3 (351 runs)");
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("scenarios")
@@ -232,11 +231,7 @@ pub fn return_to_centre_checks(progress: &mut dyn FnMut(&str)) -> Vec<Check> {
             "it must load",
         )];
     };
-    let results: Vec<_> = grid
-        .points
-        .par_iter()
-        .map(|p| crate::sweep::run_point(p, None))
-        .collect();
+    let results = crate::sweep::run_in_memory(&grid);
     let clearance = grid.points[0].scenario.params.clearance();
     let ps = panels(&grid, &results, clearance);
     let n = ps.len() as f64;
