@@ -50,7 +50,7 @@ for f in scenarios/*.toml scripts/same-outputs/*.toml; do
 done
 cmds+=("bad-scenario|$bin check scripts/same-outputs.sh")
 
-mkdir -p "$out/stdout"
+mkdir -p "$out/stdout" "$out/model" "$out/reduce"
 run_one() {
     local name=${1%%|*} cmd=${1#*|}
     set +e
