@@ -3,8 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-mod support;
-use support::{drillsim, tmpdir};
+use crate::support::{drillsim, tmpdir};
 
 const GOOD: &str = r#"schema = 1
 model = "rom.liao4"

@@ -54,7 +54,7 @@ speed_rpm = 40.0
 [initial]
 rho = 0.001
 "#;
-    let sc = drillsim::scenario::parse(text, "urdf-rom.toml", "urdf-rom").unwrap();
+    let sc = drillsim::run::load_text(text, "urdf-rom.toml", "urdf-rom").unwrap();
     let rig = Rig::lab();
     let p = sc.params;
     let t = (rig.hanging_mass() + 0.5 * rig.rod_mass() / rig.rod.segments as f64)
@@ -101,7 +101,7 @@ fn the_identified_contact_damping_gives_the_rom_the_rigs_restitution() {
         "{head}[initial]\nrho = {:?}\nrho_dot = 0.2\n[output]\nsample_rate = 100000.0\n[integrator]\nrtol = 1e-10\natol = 1e-12\n",
         delta - 5e-4
     );
-    let sc = drillsim::scenario::parse(&text, "<impact>", "impact").unwrap();
+    let sc = drillsim::run::load_text(&text, "<impact>", "impact").unwrap();
     let mut m = drillsim::record::Memory::default();
     let rep = drillsim::run::run_into(&sc, &mut m).unwrap();
     assert_eq!(
@@ -110,7 +110,7 @@ fn the_identified_contact_damping_gives_the_rom_the_rigs_restitution() {
         "a frictionless impact runs through"
     );
     // Speeds just before the first contact sample and at separation, as
-    // `rapier::bench::impact` measures the rig's.
+    // `reduce::impact` measures the rig's.
     let first = m.samples.iter().position(|s| s.f_n > 0.0).expect("contact");
     let v_in = m.samples[first - 1].rho_dot;
     let out = m.samples[first..]

@@ -2,7 +2,7 @@
 //! against automatic differentiation of the energies, and the printed
 //! equations of the dissertation (with their typos corrected) against both.
 
-use drillsim::params::{TABLE_3_2, TABLE_3_3};
+use drillsim::model::params::{TABLE_3_2, TABLE_3_3};
 use drillsim::rom::ad;
 use drillsim::rom::models::{Cartesian, TwoSection, TwoSectionVariant};
 use drillsim::rom::{Eom, Lagrangian};
@@ -14,7 +14,7 @@ fn lcg(seed: &mut u64) -> f64 {
     ((*seed >> 11) as f64) / ((1u64 << 53) as f64)
 }
 
-fn damped(mut p: drillsim::params::RomParams) -> drillsim::params::RomParams {
+fn damped(mut p: drillsim::model::params::RomParams) -> drillsim::model::params::RomParams {
     p.c_r = 0.3;
     p.c_t = 0.2;
     p.c_tor = 0.01;
@@ -108,7 +108,7 @@ fn geometry_close(a: &drillsim::rom::ContactGeometry<4>, b: &drillsim::rom::Cont
 /// typos corrected (`K_t rho phi^2` in 3.12, `K_t rho phi` in 3.14), written
 /// out here independently of the crate's energies.
 fn printed_residual(
-    p: &drillsim::params::RomParams,
+    p: &drillsim::model::params::RomParams,
     q: &[f64; 4],
     v: &[f64; 4],
     a: &[f64; 4],

@@ -3,10 +3,11 @@
 //! (backward-whirl cases included), and agreement with `rom.liao3` in small
 //! motion without contact.
 
-use drillsim::contact::ContactState;
+use drillsim::model::contact::ContactState;
 use drillsim::record::{Memory, Outcome};
+use drillsim::run::load_text as parse;
 use drillsim::run::run_into;
-use drillsim::scenario::{parse, Scenario};
+use drillsim::scenario::Scenario;
 
 fn scenario(text: &str) -> Scenario {
     parse(text, "<test>", "test").unwrap_or_else(|e| panic!("{e}"))

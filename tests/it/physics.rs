@@ -2,10 +2,11 @@
 //! conservation of energy, the equilibrium of eq. 3.53, natural frequencies
 //! from beam-free closed forms, the rolling kinematics d/(D-d), determinism.
 
-use drillsim::contact::ContactState;
+use drillsim::model::contact::ContactState;
 use drillsim::record::{Memory, Outcome};
+use drillsim::run::load_text as parse;
 use drillsim::run::run_into;
-use drillsim::scenario::{parse, Scenario};
+use drillsim::scenario::Scenario;
 
 fn scenario(text: &str) -> Scenario {
     parse(text, "<test>", "test").unwrap_or_else(|e| panic!("{e}"))
@@ -313,7 +314,7 @@ speed_rpm = 55.6
 
 #[test]
 fn runs_are_deterministic() {
-    let sc = drillsim::scenario::rom_default_scenario();
+    let sc = drillsim::run::rom_default_scenario();
     let a = run(&sc);
     let b = run(&sc);
     assert_eq!(a.samples.len(), b.samples.len());
@@ -329,7 +330,7 @@ fn runs_are_deterministic() {
 #[test]
 fn a_rotor_starting_on_the_wall_boundary_makes_contact() {
     let delta = (0.191 - 0.152) / 2.0;
-    let omega = drillsim::scenario::rpm(73.8);
+    let omega = drillsim::model::drive::rpm(73.8);
     let w = -omega * 0.152 / (0.191 - 0.152);
     for rho in [delta, delta * (1.0 + 1e-15), delta * (1.0 - 1e-15)] {
         let text = format!(
@@ -338,7 +339,7 @@ fn a_rotor_starting_on_the_wall_boundary_makes_contact() {
              [initial]\nrho = {rho:?}\nphi_dot = {:?}\nalpha_dot = {omega:?}\n[output]\ntransient = 0.5\n",
             w - omega
         );
-        let sc = drillsim::scenario::parse(&text, "boundary.toml", "boundary").unwrap();
+        let sc = drillsim::run::load_text(&text, "boundary.toml", "boundary").unwrap();
         let mut m = Memory::default();
         drillsim::run::run_into(&sc, &mut m).unwrap();
         let contact = m

@@ -2,11 +2,11 @@
 //! tensioned cantilever, torsion, contact stiffness and impact duration,
 //! Coulomb stick and slip, rolling, energy, determinism.
 
-use drillsim::contact::{ContactLaw, ContactState, FrictionLaw};
-use drillsim::rapier::{RapierSettings, RigSim};
+use drillsim::model::contact::{ContactLaw, ContactState, FrictionLaw};
+use drillsim::model::drive::Drive;
+use drillsim::multibody::{RapierSettings, RigSim};
 use drillsim::rig::urdf::chain_of;
 use drillsim::rig::Rig;
-use drillsim::rom::engine::Drive;
 use rapier3d_f64::prelude::Vector;
 
 fn law(rig: &Rig, mu_s: f64, mu_k: f64) -> ContactLaw {
@@ -253,7 +253,7 @@ fn static_contact_stiffness_is_kp() {
 fn elastic_impact_lasts_half_a_contact_period() {
     let rig = quiet_rig();
     for dt in [2.5e-5, 1e-4] {
-        let i = drillsim::rapier::bench::impact(dt, 0.2);
+        let i = drillsim::reduce::impact(dt, 0.2);
         // Half the period of the contact spring on the effective mass.
         let want = std::f64::consts::PI * (i.effective_mass / rig.shell.contact_stiffness).sqrt();
         eprintln!(
@@ -439,7 +439,7 @@ fn two_runs_give_bitwise_identical_samples() {
     let text = text
         .replace("duration = 20.0", "duration = 0.5")
         .replace("transient = 5.0", "transient = 0.1");
-    let sc = drillsim::scenario::parse(&text, "default.toml", "default").unwrap();
+    let sc = drillsim::run::load_text(&text, "default.toml", "default").unwrap();
     let run = || {
         let mut m = drillsim::record::Memory::default();
         drillsim::run::run_into(&sc, &mut m).unwrap();
@@ -518,7 +518,7 @@ fn convergence_with_the_number_of_segments() {
 fn restored_run_deviation(push: f64, mu: f64) -> (f64, f64) {
     let rig = Rig::lab();
     let chain = chain_of(&rig);
-    let drive = Drive::constant_speed(60.0 * std::f64::consts::TAU / 60.0);
+    let drive = Drive::constant_speed(drillsim::model::drive::rpm(60.0));
     let settings = RapierSettings::default();
     let mut a = RigSim::new(&chain, law(&rig, mu, mu), drive, settings);
     a.displace_rotor(push, 0.0);

@@ -4,10 +4,10 @@
 //! and the wheel's Python reader (`rerun.experimental.RrdReader`) must return
 //! the `rho` column equal to `samples.csv` at the same times.
 //!
-//! The client lives in a virtual environment: `$DRILLSIM_RERUN_VENV` (set by
-//! `.ci/run`), else `$HOME/.cache/drillsim-venv`, created here with pip when it
-//! is missing. If it cannot be installed the tests fail, saying why; they never
-//! skip.
+//! The client lives in the tests' virtual environment
+//! ([`crate::support::venv_dir`]: `$DRILLSIM_VENV`, `$DRILLSIM_RERUN_VENV`,
+//! else `$HOME/.cache/drillsim-venv`), installed with pip when it is missing.
+//! If it cannot be installed the tests fail, saying why; they never skip.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -17,8 +17,7 @@ use std::sync::OnceLock;
 const RERUN_VERSION: &str = "0.36.3";
 const SDK: &str = "rerun-sdk[datafusion]==0.36.3";
 
-mod support;
-use support::{drillsim, tmpdir};
+use crate::support::{drillsim, tmpdir};
 
 /// `drillsim run SCENARIO --out OUT [--rerun MODE]`, open to more options.
 fn run_cmd(scenario: &Path, out: &Path, rerun: Option<&str>) -> Command {
@@ -39,54 +38,20 @@ fn text(o: &Output) -> String {
     )
 }
 
-fn venv_ok(dir: &Path) -> bool {
-    let check = format!(
-        "import rerun, rerun.experimental, datafusion, pyarrow, sys; sys.exit(rerun.__version__ != '{RERUN_VERSION}')"
-    );
-    Command::new(dir.join("bin/python"))
-        .args(["-c", &check])
-        .output()
-        .is_ok_and(|o| o.status.success())
-}
-
-/// The virtual environment with the pinned Rerun client, installed if needed.
+/// The virtual environment with the pinned Rerun client, installed if needed
+/// (by the tests' one venv maker, [`crate::support::python_checked`]).
 fn venv() -> &'static Path {
     static VENV: OnceLock<PathBuf> = OnceLock::new();
     VENV.get_or_init(|| {
-        let dir = std::env::var_os("DRILLSIM_RERUN_VENV")
-            .map(PathBuf::from)
-            .unwrap_or_else(|| {
-                PathBuf::from(std::env::var_os("HOME").expect("HOME is set"))
-                    .join(".cache/drillsim-venv")
-            });
-        if !venv_ok(&dir) {
-            eprintln!("installing {SDK} into {}", dir.display());
-            let _ = std::fs::remove_dir_all(&dir);
-            let o = Command::new("python3")
-                .args(["-m", "venv"])
-                .arg(&dir)
-                .output()
-                .unwrap_or_else(|e| panic!("the Rerun client cannot be installed: python3 -m venv: {e}"));
-            assert!(
-                o.status.success(),
-                "the Rerun client cannot be installed: python3 -m venv failed:\n{}",
-                text(&o)
-            );
-            let o = Command::new(dir.join("bin/pip"))
-                .args(["install", "--disable-pip-version-check", "--quiet", SDK])
-                .output()
-                .unwrap_or_else(|e| panic!("the Rerun client cannot be installed: pip: {e}"));
-            assert!(
-                o.status.success(),
-                "the Rerun client cannot be installed: pip install {SDK} failed:\n{}",
-                text(&o)
-            );
-            assert!(
-                venv_ok(&dir),
-                "the Rerun client was installed into {} but does not import as rerun {RERUN_VERSION}",
-                dir.display()
-            );
-        }
+        let check = format!(
+            "import rerun, rerun.experimental, datafusion, pyarrow, sys; sys.exit(rerun.__version__ != '{RERUN_VERSION}')"
+        );
+        let python = crate::support::python_checked(SDK, &check);
+        let dir = python
+            .parent()
+            .and_then(Path::parent)
+            .expect("the venv's python is DIR/bin/python")
+            .to_path_buf();
         let _ = Command::new(dir.join("bin/rerun"))
             .args(["analytics", "disable"])
             .output();
@@ -597,7 +562,7 @@ fn engine_frames_are_drawn_as_sent() {
 
     let d = tmpdir("engine");
     let rrd = d.join("engine.rrd");
-    let sc = drillsim::scenario::default_scenario();
+    let sc = drillsim::run::default_scenario();
     let (rec, note) = Recording::open(
         &Destination::File(rrd.clone()),
         &rrd,
@@ -615,7 +580,7 @@ fn engine_frames_are_drawn_as_sent() {
         };
         n
     ];
-    let mut sink = rec.sink(0, &sc, 50.0).unwrap();
+    let mut sink = rec.sink(0, &sc.info(), 50.0).unwrap();
     sink.geometry(&g).unwrap();
     // Samples at 200/s, frames at 1000/s for 1 s; 50 frames/s recorded.
     for k in 0..=1000 {

@@ -7,8 +7,6 @@
 //! cache); by default it is `target/tmp/drillsim-venv`. A venv that cannot be
 //! made is a test failure with the reason, never a silent skip.
 
-#![allow(dead_code)]
-
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -18,22 +16,28 @@ pub fn drillsim() -> Command {
 }
 
 /// A fresh, empty folder for one test: `drillsim-<test file>-<pid>-<name>`
-/// in the system's temporary folder.
+/// in the system's temporary folder (the caller's file names it, so the
+/// modules of the one test binary never share a folder).
+#[track_caller]
 pub fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!(
-        "drillsim-{}-{}-{name}",
-        env!("CARGO_CRATE_NAME"),
-        std::process::id()
-    ));
+    let file = std::path::Path::new(std::panic::Location::caller().file())
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let d = std::env::temp_dir().join(format!("drillsim-{file}-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
 }
 
-/// The venv folder.
+/// The venv folder: `$DRILLSIM_VENV`, else `$DRILLSIM_RERUN_VENV` (the name
+/// the Rerun tests used), else `$HOME/.cache/drillsim-venv`, else
+/// `target/tmp/drillsim-venv`.
 pub fn venv_dir() -> PathBuf {
     std::env::var_os("DRILLSIM_VENV")
+        .or_else(|| std::env::var_os("DRILLSIM_RERUN_VENV"))
         .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache/drillsim-venv")))
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("drillsim-venv"))
 }
 
@@ -52,11 +56,18 @@ fn run(cmd: &mut Command, what: &str) {
 /// A Python interpreter in the venv in which `import_name` imports, after
 /// `pip install`ing `requirement` (pinned, e.g. `yourdfpy==0.0.60`) if needed.
 pub fn python_with(requirement: &str, import_name: &str) -> PathBuf {
+    python_checked(requirement, &format!("import {import_name}"))
+}
+
+/// A Python interpreter in the venv on which the Python code `check` exits
+/// 0, after `pip install`ing `requirement` if it did not. The one venv maker
+/// of the tests: one maker at a time (a lock folder beside the venv).
+pub fn python_checked(requirement: &str, check: &str) -> PathBuf {
     let dir = venv_dir();
     let python = dir.join("bin").join("python");
     let imports = |py: &PathBuf| {
         Command::new(py)
-            .args(["-c", &format!("import {import_name}")])
+            .args(["-c", check])
             .output()
             .map(|o| o.status.success())
             .unwrap_or(false)
@@ -64,7 +75,7 @@ pub fn python_with(requirement: &str, import_name: &str) -> PathBuf {
     if python.exists() && imports(&python) {
         return python;
     }
-    // One maker at a time (tests run in parallel, in several binaries).
+    // One maker at a time (tests run in parallel, and other test runs may share the venv).
     std::fs::create_dir_all(dir.parent().unwrap()).unwrap();
     let lock = dir.with_extension("lock");
     let mut waited = 0;
@@ -82,7 +93,14 @@ pub fn python_with(requirement: &str, import_name: &str) -> PathBuf {
         }
         if !imports(&python) {
             run(
-                Command::new(&python).args(["-m", "pip", "install", "-q", requirement]),
+                Command::new(&python).args([
+                    "-m",
+                    "pip",
+                    "install",
+                    "--disable-pip-version-check",
+                    "-q",
+                    requirement,
+                ]),
                 &format!("pip install {requirement} (needs network access to PyPI)"),
             );
         }
@@ -93,7 +111,7 @@ pub fn python_with(requirement: &str, import_name: &str) -> PathBuf {
     }
     assert!(
         imports(&python),
-        "{requirement} installed but `import {import_name}` fails"
+        "{requirement} installed but `{check}` fails"
     );
     python
 }

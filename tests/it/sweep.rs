@@ -6,8 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
-mod support;
-use support::{drillsim, tmpdir};
+use crate::support::{drillsim, tmpdir};
 
 /// A small, fast grid: rom.exact3, 4 s runs, 3 speeds x 2 mu x 2 m_b.
 const BASE: &str = r#"schema = 1
@@ -303,7 +302,8 @@ fn run_plots_writes_four_pngs() {
 
 #[test]
 fn ranges_and_lists_expand_to_the_values_asked_for() {
-    use drillsim::scenario::{parse, AxisValue, SweepMode};
+    use drillsim::run::load_text as parse;
+    use drillsim::scenario::{AxisValue, SweepMode};
     let sc = |grid: &str| {
         parse(&format!("{BASE}{grid}"), "<test>", "t").unwrap_or_else(|e| panic!("{e}"))
     };
@@ -338,14 +338,14 @@ fn ranges_and_lists_expand_to_the_values_asked_for() {
     assert_eq!(p.scenario.params.m_b, 0.0);
     assert_eq!(
         p.scenario.drive.speed(0.0),
-        Some(20.0 * std::f64::consts::TAU / 60.0)
+        Some(drillsim::model::drive::rpm(20.0))
     );
     // contact.mu under the switch law sets mu_s = mu_k.
     let s = sc("[sweep]\ncontact.mu = [0.7]\n");
     let g = drillsim::sweep::grid::expand(&s).unwrap();
     assert_eq!(
         g.points[0].scenario.law.friction,
-        drillsim::contact::FrictionLaw::Switch {
+        drillsim::model::contact::FrictionLaw::Switch {
             mu_s: 0.7,
             mu_k: 0.7
         }
@@ -375,7 +375,7 @@ drive.speed_rpm = [60.0, 70.0]
 
 #[test]
 fn a_quasi_static_rig_sweep_hands_the_whole_multibody_state_on() {
-    let base = drillsim::scenario::parse(RIG_CHAIN, "rig-qs.toml", "rig-qs").unwrap();
+    let base = drillsim::run::load_text(RIG_CHAIN, "rig-qs.toml", "rig-qs").unwrap();
     let grid = drillsim::sweep::grid::expand(&base).unwrap();
     assert_eq!(grid.points.len(), 3, "up 60, up 70, down 60");
     let first = drillsim::sweep::run_point(&grid.points[0], None);

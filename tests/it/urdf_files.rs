@@ -1,8 +1,6 @@
 //! The URDF files load in standard URDF tools that we did not write, and
 //! the reader refuses what the rig cannot be built from.
 
-mod support;
-
 use drillsim::rig::urdf::{read_str, write};
 use drillsim::rig::Rig;
 use std::path::Path;
@@ -34,7 +32,7 @@ fn shipped_models_are_what_drillsim_model_writes() {
 
 #[test]
 fn yourdfpy_loads_the_models_with_the_right_masses_and_kinematics() {
-    let python = support::python_with("yourdfpy==0.0.60", "yourdfpy");
+    let python = crate::support::python_with("yourdfpy==0.0.60", "yourdfpy");
     let rig = Rig::lab();
     let total = rig.top_disc.mass + rig.rod_mass() + rig.hanging_mass();
     for path in shipped() {

@@ -1,0 +1,17 @@
+//! The integration tests of drillsim, in one test binary (one link of the
+//! library with Rapier and Rerun instead of one per file): physics against
+//! independent references, the rig, the URDF files, the command line, sweeps,
+//! recordings read back with the real Rerun client, and the crate's layering.
+
+mod cli;
+mod cross_validation;
+mod derivation;
+mod exact3_grid;
+mod layers;
+mod physics;
+mod rapier_rig;
+mod rerun_client;
+mod support;
+mod sweep;
+mod urdf_files;
+mod validation;
