@@ -1,6 +1,6 @@
 //! `cargo bench --bench rapier`: the multibody rig's cost per step and its
 //! impact accuracy (same as `drillsim bench --engine rapier`).
 fn main() {
-    let (costs, impacts) = drillsim::rapier::bench::suite(3);
-    print!("{}", drillsim::rapier::bench::report(&costs, &impacts));
+    let (costs, impacts) = drillsim::bench::rapier::suite(3);
+    print!("{}", drillsim::bench::rapier::report(&costs, &impacts));
 }

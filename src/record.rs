@@ -2,7 +2,7 @@
 //! engine emits, and the [`Sink`] interface that consumes samples as they are
 //! produced (memory stays flat however long the run).
 
-use crate::contact::ContactState;
+use crate::model::contact::ContactState;
 use serde::Serialize;
 
 /// One sample of the rotor's motion, in the shell frame (`Default`: all
@@ -231,6 +231,32 @@ pub trait Sink {
 
     /// Called once after the last sample. A sink that writes a file makes it whole here.
     fn finish(&mut self, outcome: &Outcome) -> std::io::Result<()>;
+
+    /// Takes the run's `summary.json` text, once it is written (after
+    /// `finish`; only runs into a folder have one); the default ignores it.
+    fn summary(&mut self, _json: &str) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// What a sink knows of the run it consumes: the run's name, text and
+/// parameters (not the scenario itself).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunInfo {
+    /// The run's name.
+    pub name: String,
+    /// The model's name (`rom.liao3`, `rapier`, ...).
+    pub model: &'static str,
+    /// Where the scenario came from.
+    pub source: String,
+    /// The FNV-1a hash of the scenario text, as 16 hex digits.
+    pub hash: String,
+    /// The scenario text.
+    pub text: String,
+    /// The lumped parameters the run uses.
+    pub params: crate::model::params::RomParams,
+    /// Simulated time \[s\].
+    pub duration: f64,
 }
 
 /// Fans one stream of samples out to several sinks.
@@ -269,6 +295,13 @@ impl Sink for Tee<'_> {
     fn frame(&mut self, f: &RigFrame) -> std::io::Result<()> {
         for k in self.sinks.iter_mut() {
             k.frame(f)?;
+        }
+        Ok(())
+    }
+
+    fn summary(&mut self, json: &str) -> std::io::Result<()> {
+        for k in self.sinks.iter_mut() {
+            k.summary(json)?;
         }
         Ok(())
     }
@@ -319,4 +352,26 @@ impl Sink for Discard {
     fn finish(&mut self, _outcome: &Outcome) -> std::io::Result<()> {
         Ok(())
     }
+}
+
+/// Statistics of a finished integration.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct RunStats {
+    /// Accepted integrator steps.
+    pub steps: u64,
+    /// Evaluations of the vector field (including event location and samples).
+    pub evaluations: u64,
+    /// Mode changes located.
+    pub events: u64,
+    /// Samples emitted.
+    pub samples: u64,
+}
+
+/// Output schedule.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Schedule {
+    /// End time \[s\].
+    pub duration: f64,
+    /// Samples per second.
+    pub sample_rate: f64,
 }

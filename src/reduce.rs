@@ -11,11 +11,13 @@
 //! rig: the one-mode ROM gets the rig's coefficient of restitution, whose
 //! loss is the energy the impact puts into the modes the ROM does not have.
 
-use crate::contact::{ContactLaw, FrictionLaw};
-use crate::params::RomParams;
-use crate::rapier::{RapierSettings, RigSim};
+use crate::model::contact::{ContactLaw, FrictionLaw};
+use crate::model::drive::Drive;
+use crate::model::params::RomParams;
+use crate::multibody::{RapierSettings, RigSim};
 use crate::rig::chain::{Chain, JointKind};
-use crate::rom::engine::Drive;
+use crate::rig::urdf::chain_of;
+use crate::rig::Rig;
 use rapier3d_f64::prelude::Vector;
 use serde::Serialize;
 
@@ -261,7 +263,7 @@ pub fn identify_with(chain: &Chain, gravity: bool) -> Identified {
     let kk = (t / ei).sqrt();
     let mut plain = chain.clone();
     let _ = plain.set_imbalance(0.0, 0.0);
-    let impact_restitution = crate::rapier::bench::impact_on(&plain, 1e-4, 0.2).restitution;
+    let impact_restitution = impact_on(&plain, 1e-4, 0.2).restitution;
     Identified {
         params,
         rotor_body_mass,
@@ -282,6 +284,52 @@ pub fn identify_with(chain: &Chain, gravity: bool) -> Identified {
             params.m + params.m_b,
         ),
     }
+}
+
+/// The table `drillsim reduce` prints: each identified parameter beside its
+/// beam-theory counterpart.
+pub fn table(id: &Identified) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let p = &id.params;
+    let _ = writeln!(
+        s,
+        "{:<28} {:>14} {:>14}  reference",
+        "parameter", "identified", "beam theory"
+    );
+    let _ = writeln!(
+        s,
+        "{:<28} {:>14.5} {:>14.5}  tensioned cantilever T k / (k L - tanh k L), T = rotor weight",
+        "K_r = K_t, gravity [N/m]", p.k_r, id.tensioned_cantilever
+    );
+    let _ = writeln!(
+        s,
+        "{:<28} {:>14.5} {:>14.5}  3 EI / L^3 (springs in series: {:.5})",
+        "lateral, no gravity [N/m]", id.lateral_no_gravity, id.cantilever, id.lateral_springs
+    );
+    let _ = writeln!(
+        s,
+        "{:<28} {:>14.5} {:>14.5}  GJ / L (springs in series: {:.5})",
+        "K_tor [N m/rad]", p.k_tor, id.torsion_beam, id.torsion_springs
+    );
+    let _ = writeln!(
+        s,"{:<28} {:>14.5}  modal: K_r / omega^2 - m_b, omega = {:.4} rad/s ({:.2} rpm); the rotor body alone: {:.5}", "m [kg]", p.m, id.lateral_frequency, crate::model::drive::to_rpm(id.lateral_frequency), id.rotor_body_mass);
+    let _ = writeln!(s, "{:<28} {:>14.5}", "m_b [kg]", p.m_b);
+    let _ = writeln!(s, "{:<28} {:>14.5}", "e [m]", p.e);
+    let _ = writeln!(s, "{:<28} {:>14.6}", "I1 [kg m^2]", p.i1);
+    let _ = writeln!(s, "{:<28} {:>14.6}", "I2 [kg m^2]", p.i2);
+    let _ = writeln!(s, "{:<28} {:>14.5}", "D [m]", p.shell_diameter);
+    let _ = writeln!(s, "{:<28} {:>14.5}", "d [m]", p.rotor_diameter);
+    let _ = writeln!(s, "{:<28} {:>14.1}", "K_p [N/m]", p.k_p);
+    let _ = writeln!(s, "{:<28} {:>14.5}", "rho0 [m]", p.rho0);
+    let _ = writeln!(
+        s,"{:<28} {:>14.4}  the rig's rotor thrown at the wall at 0.2 m/s (no gravity, friction, imbalance)", "impact restitution", id.impact_restitution);
+    let _ = writeln!(
+        s,
+        "{:<28} {:>14.4}  gives the one-mode ROM that restitution (c = 2 zeta sqrt(K_p (m + m_b)))",
+        "contact damping [N s/m]", id.contact_damping
+    );
+    s
 }
 
 /// A ROM scenario (TOML) that uses identified parameters: `model` at
@@ -344,4 +392,79 @@ pub fn rom_scenario_with_contact(
         rho0 = p.rho0,
         rho_init = p.rho0.max(1e-4),
     )
+}
+
+/// An elastic impact of the rotor on the wall.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct Impact {
+    /// Time step \[s\].
+    pub dt: f64,
+    /// Contact duration \[s\].
+    pub duration: f64,
+    /// pi sqrt(m_eff / K_p) with the mean effective mass during contact \[s\].
+    pub expected: f64,
+    /// Mean effective mass at the contact \[kg\].
+    pub effective_mass: f64,
+    /// Coefficient of restitution (radial velocity out over in).
+    pub restitution: f64,
+}
+
+/// Throws the lab rig's rotor (no gravity, top held, no friction, no
+/// imbalance) at the wall from 0.5 mm away at `speed` and measures the
+/// contact.
+pub fn impact(dt: f64, speed: f64) -> Impact {
+    let mut rig = Rig::lab();
+    rig.imbalance.mass = 0.0;
+    impact_on(&chain_of(&rig), dt, speed)
+}
+
+/// [`impact`] on any chain (its imbalance, if any, is left on; the shell's
+/// contact damping is not used: the restitution measured is the rig's own).
+pub fn impact_on(chain: &Chain, dt: f64, speed: f64) -> Impact {
+    let settings = RapierSettings {
+        dt,
+        gravity: false,
+        ..RapierSettings::default()
+    };
+    let law = ContactLaw {
+        k_p: chain.shell.stiffness,
+        c_p: 0.0,
+        friction: FrictionLaw::Switch {
+            mu_s: 0.0,
+            mu_k: 0.0,
+        },
+    };
+    let mut sim = RigSim::new(chain, law, Drive::constant_speed(0.0), settings);
+    let clearance = chain.shell.inner_radius - chain.rotor.radius;
+    sim.displace_rotor(clearance - 5e-4, 0.0);
+    sim.give_rotor_velocity(speed, 0.0);
+    let (mut first, mut last, mut masses) = (None, None, Vec::new());
+    let mut v_in = speed;
+    let steps = (0.05 / dt) as usize;
+    for _ in 0..steps {
+        let before = sim.rotor_centre_velocity().x;
+        sim.step();
+        if sim.contact_forces().normal > 0.0 {
+            if first.is_none() {
+                first = Some(sim.t - dt);
+                v_in = before;
+            }
+            last = Some(sim.t);
+            masses.push(sim.contact_effective_mass());
+        } else if first.is_some() {
+            break;
+        }
+    }
+    let duration = match (first, last) {
+        (Some(a), Some(b)) => b - a,
+        _ => 0.0,
+    };
+    let m = masses.iter().sum::<f64>() / masses.len().max(1) as f64;
+    Impact {
+        dt,
+        duration,
+        expected: std::f64::consts::PI * (m / chain.shell.stiffness).sqrt(),
+        effective_mass: m,
+        restitution: -sim.rotor_centre_velocity().x / v_in,
+    }
 }

@@ -1,11 +1,15 @@
 //! Benchmarks of the engines (`drillsim bench`, `cargo bench`): wall-clock
 //! medians of repeated runs with the record discarded, so only the engine is timed.
 
+pub mod rapier;
+
+use crate::model::drive::rpm;
+use crate::model::drive::Drive;
 use crate::record::Discard;
-use crate::rom::engine::Drive;
-use crate::rom::engine::Method;
+use crate::rom::simulate::Method;
+use crate::run::rom_default_scenario;
 use crate::run::run_into;
-use crate::scenario::{rom_default_scenario, rpm, Scenario};
+use crate::scenario::Scenario;
 use std::time::Instant;
 
 /// One benchmark's result.
@@ -96,11 +100,11 @@ pub fn rom_suite(reps: usize) -> Vec<BenchResult> {
 pub const FIGS_GRID: [(&str, &str); 2] = [
     (
         "exact3",
-        include_str!("../scenarios/sweep-figs-4.6-4.8-exact3.toml"),
+        include_str!("../../scenarios/sweep-figs-4.6-4.8-exact3.toml"),
     ),
     (
         "liao3",
-        include_str!("../scenarios/sweep-figs-4.6-4.8.toml"),
+        include_str!("../../scenarios/sweep-figs-4.6-4.8.toml"),
     ),
 ];
 
@@ -116,7 +120,7 @@ pub fn figs_grid(
         .iter()
         .find(|(m, _)| *m == model)
         .ok_or_else(|| format!("unknown grid model `{model}`; known: exact3, liao3"))?;
-    let sc = crate::scenario::parse(text, "<embedded figs grid>", "figs-grid")
+    let sc = crate::run::load_text(text, "<embedded figs grid>", "figs-grid")
         .map_err(|e| e.to_string())?;
     let out = std::env::temp_dir().join(format!("drillsim-bench-grid-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
@@ -155,4 +159,30 @@ pub fn figs_grid(
         },
         r,
     ))
+}
+
+/// The lines `drillsim bench` prints for the single-run benchmarks.
+pub fn rom_table(results: &[BenchResult]) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    for r in results {
+        let _ = writeln!(
+            s,
+            "{:<62} median {:>9.3} ms  min {:>9.3} ms  ({} steps, {} evaluations)",
+            r.name,
+            r.median * 1e3,
+            r.min * 1e3,
+            r.steps,
+            r.evaluations
+        );
+    }
+    s
+}
+
+/// The line `drillsim bench --grid` prints.
+pub fn grid_line(b: &BenchResult, r: &crate::sweep::SweepReport) -> String {
+    format!(
+        "{:<62} {:>9.2} s  ({} steps; {} completed, {} diverged, {} failed)\n",
+        b.name, b.median, b.steps, r.completed, r.diverged, r.failed
+    )
 }

@@ -3,12 +3,12 @@
 //! real-time factor against the rod's discretization, with and without
 //! sustained contact, and the impact's duration and restitution against dt.
 
-use super::{RapierSettings, RigSim};
-use crate::contact::{ContactLaw, FrictionLaw};
-use crate::rig::chain::Chain;
+use crate::model::contact::{ContactLaw, FrictionLaw};
+use crate::model::drive::Drive;
+use crate::multibody::{RapierSettings, RigSim};
+use crate::reduce::{impact, Impact};
 use crate::rig::urdf::chain_of;
 use crate::rig::Rig;
-use crate::rom::engine::Drive;
 use rapier3d_f64::prelude::Vector;
 use std::time::Instant;
 
@@ -25,81 +25,6 @@ pub struct StepCost {
     pub per_step: f64,
     /// Simulated time over wall time.
     pub real_time_factor: f64,
-}
-
-/// An elastic impact of the rotor on the wall.
-#[derive(Debug, Clone, Copy, serde::Serialize)]
-pub struct Impact {
-    /// Time step \[s\].
-    pub dt: f64,
-    /// Contact duration \[s\].
-    pub duration: f64,
-    /// pi sqrt(m_eff / K_p) with the mean effective mass during contact \[s\].
-    pub expected: f64,
-    /// Mean effective mass at the contact \[kg\].
-    pub effective_mass: f64,
-    /// Coefficient of restitution (radial velocity out over in).
-    pub restitution: f64,
-}
-
-/// Throws the lab rig's rotor (no gravity, top held, no friction, no
-/// imbalance) at the wall from 0.5 mm away at `speed` and measures the
-/// contact.
-pub fn impact(dt: f64, speed: f64) -> Impact {
-    let mut rig = Rig::lab();
-    rig.imbalance.mass = 0.0;
-    impact_on(&chain_of(&rig), dt, speed)
-}
-
-/// [`impact`] on any chain (its imbalance, if any, is left on; the shell's
-/// contact damping is not used: the restitution measured is the rig's own).
-pub fn impact_on(chain: &Chain, dt: f64, speed: f64) -> Impact {
-    let settings = RapierSettings {
-        dt,
-        gravity: false,
-        ..RapierSettings::default()
-    };
-    let law = ContactLaw {
-        k_p: chain.shell.stiffness,
-        c_p: 0.0,
-        friction: FrictionLaw::Switch {
-            mu_s: 0.0,
-            mu_k: 0.0,
-        },
-    };
-    let mut sim = RigSim::new(chain, law, Drive::constant_speed(0.0), settings);
-    let clearance = chain.shell.inner_radius - chain.rotor.radius;
-    sim.displace_rotor(clearance - 5e-4, 0.0);
-    sim.give_rotor_velocity(speed, 0.0);
-    let (mut first, mut last, mut masses) = (None, None, Vec::new());
-    let mut v_in = speed;
-    let steps = (0.05 / dt) as usize;
-    for _ in 0..steps {
-        let before = sim.rotor_centre_velocity().x;
-        sim.step();
-        if sim.contact_forces().normal > 0.0 {
-            if first.is_none() {
-                first = Some(sim.t - dt);
-                v_in = before;
-            }
-            last = Some(sim.t);
-            masses.push(sim.contact_effective_mass());
-        } else if first.is_some() {
-            break;
-        }
-    }
-    let duration = match (first, last) {
-        (Some(a), Some(b)) => b - a,
-        _ => 0.0,
-    };
-    let m = masses.iter().sum::<f64>() / masses.len().max(1) as f64;
-    Impact {
-        dt,
-        duration,
-        expected: std::f64::consts::PI * (m / chain.shell.stiffness).sqrt(),
-        effective_mass: m,
-        restitution: -sim.rotor_centre_velocity().x / v_in,
-    }
 }
 
 /// Median wall time per step of the lab rig with `segments` segments at
@@ -126,7 +51,7 @@ pub fn step_cost(segments: usize, contact: bool, dt: f64, steps: usize, reps: us
         let mut sim = RigSim::new(
             &chain,
             law,
-            Drive::constant_speed(crate::scenario::rpm(73.8)),
+            Drive::constant_speed(crate::model::drive::rpm(73.8)),
             settings,
         );
         if contact {

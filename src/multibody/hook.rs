@@ -10,7 +10,7 @@
 //! (zero slip velocity, the constraint force the stick needs) while that
 //! force is inside `mu N`, and slides at the cone otherwise.
 
-use crate::contact::FrictionLaw;
+use crate::model::contact::FrictionLaw;
 use rapier3d_f64::prelude::*;
 use std::sync::Mutex;
 

@@ -4,7 +4,7 @@
 //! quasi-static sweep's next drive speed starts from the previous speed's
 //! final state, as in the experiment where the speed was raised step by step).
 
-use super::{RigSim, Unwrap};
+use super::sim::{RigSim, Unwrap};
 use rapier3d_f64::prelude::*;
 use serde::{Deserialize, Serialize};
 

@@ -20,7 +20,7 @@
 // Stage loops index the tableau and the stages by the same numbers, as in the papers.
 #![allow(clippy::needless_range_loop)]
 
-use super::engine::Phase;
+use super::phase::Phase;
 use differential_equations::error::Error;
 use differential_equations::interpolate::Interpolation;
 use differential_equations::ode::ODE;

@@ -21,8 +21,11 @@
 pub mod ad;
 pub mod dense;
 pub mod dop853;
-pub mod engine;
+pub mod events;
+pub mod hybrid;
 pub mod models;
+pub mod phase;
+pub mod simulate;
 
 use num_dual::DualNum;
 

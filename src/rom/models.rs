@@ -10,7 +10,7 @@
 //! | `rom.exact3` | `rom.exact4` with theta prescribed | (speed drive) | |
 
 use super::{ContactGeometry, Eom, Kinematics, Lagrangian, PolarState, Scalar};
-use crate::params::RomParams;
+use crate::model::params::RomParams;
 
 /// Which variant of the two-section model of Sec. 3.1.2 / App. B.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -1,0 +1,79 @@
+//! The stator's drive: a constant torque or a prescribed speed (constant or
+//! a linear ramp), with its speed, its acceleration and the rpm <-> rad/s
+//! conversion (the one place where revolutions per minute are converted).
+
+/// Revolutions per minute to rad/s.
+pub fn rpm(x: f64) -> f64 {
+    x * std::f64::consts::TAU / 60.0
+}
+
+/// rad/s to revolutions per minute.
+pub fn to_rpm(omega: f64) -> f64 {
+    omega * 60.0 / std::f64::consts::TAU
+}
+
+/// What drives the stator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Drive {
+    /// A constant torque \[N m\] on the model's torque coordinate.
+    Torque(f64),
+    /// The stator angle is prescribed: `theta' = omega(t)`, a ramp from
+    /// `omega0` to `omega1` over `ramp_time`, then constant (`ramp_time = 0`:
+    /// constant speed `omega1`).
+    Speed {
+        /// Speed at t = 0 \[rad/s\].
+        omega0: f64,
+        /// Final speed \[rad/s\].
+        omega1: f64,
+        /// Duration of the ramp \[s\].
+        ramp_time: f64,
+    },
+}
+
+impl Drive {
+    /// A constant speed drive.
+    pub fn constant_speed(omega: f64) -> Self {
+        Drive::Speed {
+            omega0: omega,
+            omega1: omega,
+            ramp_time: 0.0,
+        }
+    }
+
+    /// Prescribed stator speed at time `t`, if the drive prescribes one.
+    pub fn speed(&self, t: f64) -> Option<f64> {
+        match *self {
+            Drive::Torque(_) => None,
+            Drive::Speed {
+                omega0,
+                omega1,
+                ramp_time,
+            } => Some(if t < ramp_time {
+                omega0 + (omega1 - omega0) * t / ramp_time
+            } else {
+                omega1
+            }),
+        }
+    }
+
+    /// Prescribed stator acceleration at time `t` \[rad/s^2\] (0 outside a
+    /// ramp and for a torque drive).
+    pub fn acceleration(&self, t: f64) -> f64 {
+        match *self {
+            Drive::Speed {
+                omega0,
+                omega1,
+                ramp_time,
+            } if t < ramp_time => (omega1 - omega0) / ramp_time,
+            _ => 0.0,
+        }
+    }
+
+    /// The end of the speed ramp \[s\], if the drive has one.
+    pub fn ramp_end(&self) -> Option<f64> {
+        match *self {
+            Drive::Speed { ramp_time, .. } if ramp_time > 0.0 => Some(ramp_time),
+            _ => None,
+        }
+    }
+}

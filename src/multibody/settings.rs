@@ -1,0 +1,35 @@
+//! The settings of the fixed-step multibody integration.
+
+/// Settings of the fixed-step multibody integration.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct RapierSettings {
+    /// Time step \[s\].
+    pub dt: f64,
+    /// Substeps per step (Rapier's `num_solver_iterations`).
+    pub substeps: usize,
+    /// Projected Gauss-Seidel sweeps per substep.
+    pub pgs_iterations: usize,
+    /// Below this slip speed the static friction coefficient applies \[m/s\].
+    pub stick_speed: f64,
+    /// Gravity on (along -z).
+    pub gravity: bool,
+    /// 3-D frames per simulated second sent to sinks.
+    pub frame_rate: f64,
+    /// Fraction of the backward-Euler numerical damping of the contact
+    /// spring that is kept (0 < x <= 1; 1 is Rapier's plain soft contact).
+    pub contact_numerical_damping: f64,
+}
+
+impl Default for RapierSettings {
+    fn default() -> Self {
+        Self {
+            dt: 1e-4,
+            substeps: 1,
+            pgs_iterations: 4,
+            stick_speed: 1e-3,
+            gravity: true,
+            frame_rate: 60.0,
+            contact_numerical_damping: 0.02,
+        }
+    }
+}
