@@ -32,6 +32,24 @@ pub struct EigenReport {
     pub eigenvalues: Vec<(f64, f64)>,
 }
 
+impl EigenReport {
+    /// The text `drillsim eigen` prints.
+    pub fn text(&self) -> String {
+        use std::fmt::Write;
+        let mut s = format!(
+            "model {}  contact (lambda=1): {}  coordinates: {}\n",
+            self.model,
+            self.contact,
+            self.coordinates.join(", ")
+        );
+        let _ = writeln!(s, "equilibrium rho = {:.6e} m (eq. 3.53), theta = alpha, phi = 0; residual |dU/dq| = {:.2e}", self.rho, self.residual);
+        for (re, im) in &self.eigenvalues {
+            let _ = writeln!(s, "  {re:+.6e} {im:+.6e}i");
+        }
+        s
+    }
+}
+
 fn potential_hessian<L: Lagrangian<N>, const N: usize>(
     model: &L,
     q: &[f64; N],

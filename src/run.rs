@@ -1,19 +1,32 @@
-//! Running a scenario: build the model the scenario names, integrate it, and
-//! feed the record to the sinks.
+//! Running a scenario: prepare it (read its rig), build the model it names,
+//! integrate it, and feed the record to the sinks; `drillsim run`'s loop over
+//! several scenarios ([`run_many`]).
+//!
+//! [`prepare`] is the step between parsing and running: it reads the URDF a
+//! scenario names (or builds the lab rig's chain), identifies a
+//! reduced-order model from it where the scenario asks ([`crate::reduce`]),
+//! and finishes the scenario's checks. [`load`] and [`load_text`] parse and
+//! prepare in one go.
 
-use crate::rapier::{self, RigSim};
-use crate::record::{Outcome, Sink, Tee};
-use crate::rom::engine::{simulate, Phase, RomSystem, RunStats, Schedule};
+use crate::multibody::{self, RigSim};
+use crate::record::{Memory, Outcome, Sink, Tee};
+use crate::record::{RunStats, Schedule};
+use crate::rig::chain::Chain;
+use crate::rom::hybrid::RomSystem;
 use crate::rom::models::{Cartesian, Tilt5, TwoSection, TwoSectionVariant};
+use crate::rom::phase::Phase;
+use crate::rom::simulate::simulate;
 use crate::rom::Lagrangian;
-use crate::scenario::{ModelKind, Scenario};
+use crate::scenario::rig::{ChainSource, ResolvedRig, RigRequest, RomBase};
+use crate::scenario::{self, ModelKind, Parsed, Scenario, ScenarioError};
 use crate::sink::csv::CsvSink;
 use crate::sink::frames::FramesCsvSink;
+use crate::sink::rerun::Recording;
 use crate::sink::summary::{Statistics, SummaryAccumulator};
 use crate::sink::write_atomic;
 use serde::Serialize;
 use std::marker::PhantomData;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// What a run did.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -27,7 +40,105 @@ pub struct RunReport {
     /// The multibody's final state (rig runs that completed), from which a
     /// quasi-static sweep goes on.
     #[serde(skip)]
-    pub final_rig: Option<crate::rapier::RigState>,
+    pub final_rig: Option<crate::multibody::RigState>,
+}
+
+/// The embedded lab-rig URDF (`models/lab-rig.urdf`), used when a scenario
+/// names that file and it is not on disk (an installed binary).
+pub const LAB_RIG_URDF: &str = include_str!("../models/lab-rig.urdf");
+
+/// Reads the URDF a scenario names: the path as given (relative to the
+/// current folder), else beside the scenario; `models/lab-rig.urdf` is also
+/// built in. Returns where it came from and the chain.
+fn read_urdf(parsed: &Parsed, u: &str) -> Result<(String, Chain), ScenarioError> {
+    let refused = |e: crate::rig::urdf::UrdfError| {
+        parsed.error("rig.urdf", format!("\"{u}\""), format!("refused: {e}"))
+    };
+    let given = Path::new(u);
+    let beside = Path::new(parsed.source()).parent().map(|d| d.join(u));
+    let path = if given.is_absolute() || given.exists() {
+        given.to_path_buf()
+    } else {
+        match beside {
+            Some(b) if b.exists() => b,
+            _ if u == "models/lab-rig.urdf" => {
+                let name = "<embedded models/lab-rig.urdf>";
+                let chain = crate::rig::urdf::read_str(LAB_RIG_URDF, name).map_err(refused)?;
+                return Ok((name.into(), chain));
+            }
+            _ => {
+                return Err(parsed.error(
+                    "rig.urdf",
+                    format!("\"{u}\""),
+                    "no such file (looked in the current folder and beside the scenario)",
+                ))
+            }
+        }
+    };
+    let chain = crate::rig::urdf::read(&path).map_err(refused)?;
+    Ok((path.display().to_string(), chain))
+}
+
+/// The prepare step: reads the rig a parsed scenario names (a URDF, the
+/// built-in lab rig's chain; for a reduced-order model of a URDF, its
+/// parameters identified from the multibody model, a few seconds) and
+/// finishes the scenario's checks.
+pub fn prepare(parsed: Parsed) -> Result<Scenario, ScenarioError> {
+    let rig = match parsed.rig() {
+        RigRequest::Rom {
+            base: RomBase::Table(p),
+            ..
+        } => ResolvedRig::Params(*p),
+        RigRequest::Rom {
+            base: RomBase::Urdf(u),
+            ..
+        } => {
+            let (_, chain) = read_urdf(&parsed, u)?;
+            ResolvedRig::Params(crate::reduce::identify(&chain).params)
+        }
+        RigRequest::Multibody {
+            chain: ChainSource::Urdf(u),
+            ..
+        } => {
+            let (source, chain) = read_urdf(&parsed, u)?;
+            ResolvedRig::Chain { source, chain }
+        }
+        RigRequest::Multibody {
+            chain: ChainSource::Lab(rig),
+            ..
+        } => ResolvedRig::Chain {
+            source: "built-in lab rig".to_string(),
+            chain: crate::rig::urdf::chain_of(rig),
+        },
+    };
+    parsed.finish(rig)
+}
+
+/// Reads, parses and prepares a scenario file.
+pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+    prepare(scenario::read(path)?)
+}
+
+/// Parses and prepares scenario text; `file` names it in errors, `stem` is
+/// the default name.
+pub fn load_text(text: &str, file: &str, stem: &str) -> Result<Scenario, ScenarioError> {
+    prepare(scenario::parse(text, file, stem)?)
+}
+
+/// The embedded default scenario (`drillsim run` without a file).
+pub fn default_scenario() -> Scenario {
+    load_text(scenario::DEFAULT_SCENARIO, "<embedded default>", "default")
+        .expect("the embedded default scenario is valid")
+}
+
+/// The embedded reduced-order default scenario.
+pub fn rom_default_scenario() -> Scenario {
+    load_text(
+        scenario::ROM_DEFAULT_SCENARIO,
+        "<embedded rom default>",
+        "rom-default",
+    )
+    .expect("the embedded rom default scenario is valid")
 }
 
 fn system<L: Lagrangian<N>, const N: usize>(
@@ -94,7 +205,7 @@ pub fn run_into(sc: &Scenario, sink: &mut dyn Sink) -> std::io::Result<RunReport
         ModelKind::Exact4 | ModelKind::Exact3 => go(&system(sc, Cartesian { p }, -1.0), sc, sink)?,
         ModelKind::Rapier => {
             let setup = sc.rig.as_ref().expect("a rapier scenario carries its rig");
-            let settings = crate::rapier::RapierSettings {
+            let settings = crate::multibody::RapierSettings {
                 frame_rate: sc.frame_rate,
                 ..setup.settings
             };
@@ -113,7 +224,8 @@ pub fn run_into(sc: &Scenario, sink: &mut dyn Sink) -> std::io::Result<RunReport
                     sim.displace_rotor(r * phi.cos() - rest, r * phi.sin());
                 }
             }
-            let (stats, outcome) = rapier::simulate(&mut sim, sc.duration, sc.sample_rate, sink)?;
+            let (stats, outcome) =
+                multibody::simulate(&mut sim, sc.duration, sc.sample_rate, sink)?;
             if outcome == Outcome::Completed {
                 final_rig = Some(sim.state());
             }
@@ -153,9 +265,9 @@ pub struct Summary<'a> {
 #[derive(Debug, Clone, Serialize)]
 pub struct Settings {
     /// Lumped parameters.
-    pub params: crate::params::RomParams,
+    pub params: crate::model::params::RomParams,
     /// Contact law.
-    pub contact: crate::contact::ContactLaw,
+    pub contact: crate::model::contact::ContactLaw,
     /// Drive, in words.
     pub drive: String,
     /// Integrator, in words.
@@ -192,6 +304,7 @@ pub fn run_to_dir(
     dir: &Path,
     extra: Option<&mut dyn Sink>,
 ) -> std::io::Result<(RunReport, Option<Statistics>)> {
+    let mut extra = extra;
     std::fs::create_dir_all(dir)?;
     let mut csv = CsvSink::create(&dir.join("samples.csv"))?;
     let mut frames = FramesCsvSink::new(&dir.join("frames.csv"));
@@ -201,7 +314,7 @@ pub fn run_to_dir(
         tee.push(&mut csv);
         tee.push(&mut frames);
         tee.push(&mut acc);
-        if let Some(e) = extra {
+        if let Some(e) = extra.as_deref_mut() {
             tee.push(e);
         }
         run_into(sc, &mut tee)?
@@ -219,5 +332,189 @@ pub fn run_to_dir(
     };
     let json = serde_json::to_vec_pretty(&summary).map_err(std::io::Error::other)?;
     write_atomic(&dir.join("summary.json"), &json)?;
+    if let Some(e) = extra {
+        e.summary(std::str::from_utf8(&json).map_err(std::io::Error::other)?)?;
+    }
     Ok((report, stats))
+}
+
+/// The output folder of each run of `drillsim run`: `out` for a single run
+/// (default `out/<name>`), `out/<name>` each for several (default `out`).
+/// Returns the root folder and the folders.
+pub fn output_dirs(scs: &[Scenario], out: Option<&Path>) -> (PathBuf, Vec<PathBuf>) {
+    let several = scs.len() > 1;
+    let root = out
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("out"));
+    let dirs = scs
+        .iter()
+        .map(|sc| match (out, several) {
+            (Some(d), false) => d.to_path_buf(),
+            _ => root.join(&sc.name),
+        })
+        .collect();
+    (root, dirs)
+}
+
+/// Refuses runs of one command that share a name (their folders and
+/// recording paths would collide).
+pub fn distinct_names(scs: &[Scenario]) -> Result<(), String> {
+    for (i, a) in scs.iter().enumerate() {
+        if let Some(b) = scs[..i].iter().find(|b| b.name == a.name) {
+            return Err(format!(
+                "{} and {} are both named `{}`: runs of one command need distinct names (set `name` in one)",
+                b.source, a.source, a.name
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// What `drillsim run` prints for one run: a table, or with `json` the
+/// report and the statistics as JSON.
+pub fn report_text(
+    sc: &Scenario,
+    dir: &Path,
+    report: &RunReport,
+    stats: &Option<Statistics>,
+    json: bool,
+) -> String {
+    use std::fmt::Write;
+    if json {
+        return format!(
+            "{}\n",
+            serde_json::to_string_pretty(&(report, stats)).unwrap_or_default()
+        );
+    }
+    let mut s = String::new();
+    let _ = writeln!(s, "{:<22} {}", "model", sc.model.name());
+    let _ = writeln!(
+        s,
+        "{:<22} {:.3} s wall, {} steps, {} events",
+        "integration", report.wall_time, report.stats.steps, report.stats.events
+    );
+    if let Some(st) = stats {
+        let _ = writeln!(
+            s,
+            "{:<22} {:.3} .. {:.3} s",
+            "statistics window", st.window_start, st.window_end
+        );
+        let _ = writeln!(
+            s,
+            "{:<22} {:.5} / {:.5} m (clearance {:.5} m)",
+            "rho max / min",
+            st.rho_max,
+            st.rho_min,
+            sc.params.clearance()
+        );
+        let _ = writeln!(s, "{:<22} {:.3}", "contact fraction", st.contact_fraction);
+        let _ = writeln!(s, "{:<22} {:.3}", "stick fraction", st.stick_fraction);
+        let _ = writeln!(
+            s,
+            "{:<22} {:.3} ({:?})",
+            "whirl / drive", st.whirl_over_drive, st.whirl_direction
+        );
+        let _ = writeln!(
+            s,
+            "{:<22} {:.3} (rolling: {:.3})",
+            "whirl / spin",
+            st.whirl_over_spin,
+            -sc.params.backward_whirl_ratio()
+        );
+    }
+    let _ = writeln!(s, "{:<22} {}", "outputs", dir.display());
+    s
+}
+
+/// Options of [`run_many`].
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RunOptions {
+    /// Also draw the run's PNG figures.
+    pub plots: bool,
+    /// 3-D frames per simulated second in a recording, instead of each
+    /// scenario's `[output] frame_rate` (checked > 0 by the caller).
+    pub frame_rate: Option<f64>,
+    /// Print the reports as JSON.
+    pub json: bool,
+}
+
+/// `drillsim run`: runs each scenario into its folder (`dirs`, see
+/// [`output_dirs`]) in turn, logging run `i` into the recording whose run
+/// list holds `i` (opened by the caller, closed here at the end), printing
+/// each report and what went wrong. Returns whether every run completed and
+/// every output and recording was written.
+pub fn run_many(
+    scs: &[Scenario],
+    dirs: &[PathBuf],
+    recordings: Vec<(Vec<usize>, Recording)>,
+    opts: RunOptions,
+) -> bool {
+    let mut ok = true;
+    for (i, sc) in scs.iter().enumerate() {
+        let dir = &dirs[i];
+        eprintln!(
+            "running {} ({}, {} s) into {}",
+            sc.name,
+            sc.model.name(),
+            sc.duration,
+            dir.display()
+        );
+        let rate = opts.frame_rate.unwrap_or(sc.frame_rate);
+        let sc = &Scenario {
+            frame_rate: rate,
+            ..sc.clone()
+        };
+        let mut mem = Memory::default();
+        let result = (|| {
+            let mut recording = match recordings.iter().find(|(runs, _)| runs.contains(&i)) {
+                Some((runs, rec)) => {
+                    let k = runs.iter().position(|&r| r == i).unwrap_or(0);
+                    Some(rec.sink(k, &sc.info(), rate)?)
+                }
+                None => None,
+            };
+            let mut tee = Tee::new();
+            if let Some(r) = recording.as_mut() {
+                tee.push(r);
+            }
+            if opts.plots {
+                tee.push(&mut mem);
+            }
+            run_to_dir(sc, dir, Some(&mut tee))
+        })();
+        if opts.plots && result.is_ok() {
+            if let Err(e) = crate::plot::run::all(dir, sc, &mem.samples) {
+                eprintln!("error: drawing the plots in {}: {e}", dir.display());
+                ok = false;
+            }
+        }
+        match result {
+            Err(e) => {
+                eprintln!("error: writing the output in {}: {e}", dir.display());
+                ok = false;
+            }
+            Ok((report, stats)) => {
+                print!("{}", report_text(sc, dir, &report, &stats, opts.json));
+                if let Outcome::Diverged { t, reason } = &report.outcome {
+                    eprintln!(
+                        "error: the simulation diverged at t = {t} s: {reason}; the samples up to then are in {}",
+                        dir.join("samples.csv").display()
+                    );
+                    ok = false;
+                }
+            }
+        }
+    }
+    for (_, rec) in recordings {
+        let dest = rec.destination().clone();
+        match rec.close() {
+            Ok(None) => eprintln!("recording written to {dest}"),
+            Ok(Some(w)) => eprintln!("warning: {w}"),
+            Err(e) => {
+                eprintln!("error: finishing the recording {dest}: {e}");
+                ok = false;
+            }
+        }
+    }
+    ok
 }

@@ -3,7 +3,7 @@
 //! sample in contact after a free one; a record that starts in contact does
 //! not count that as an impact).
 
-use crate::contact::ContactState;
+use crate::model::contact::ContactState;
 use crate::record::Sample;
 
 /// Contact statistics.

@@ -40,7 +40,7 @@ pub fn extremes(window: &[Sample]) -> Extremes {
 mod tests {
     use super::*;
     use crate::analysis::synth::record;
-    use crate::contact::ContactState;
+    use crate::model::contact::ContactState;
 
     #[test]
     fn extremes_of_a_known_oscillation() {

@@ -38,7 +38,7 @@ pub struct RigInfo {
 
 impl RigInfo {
     /// From the lumped parameters.
-    pub fn of(p: &crate::params::RomParams) -> Self {
+    pub fn of(p: &crate::model::params::RomParams) -> Self {
         Self {
             clearance: p.clearance(),
             rolling_ratio: p.backward_whirl_ratio(),
@@ -127,7 +127,7 @@ pub fn metrics(samples: &[Sample], rig: RigInfo, transient: f64) -> Metrics {
 #[cfg(test)]
 pub(crate) mod synth {
     //! Synthetic records whose answers are known by construction.
-    use crate::contact::ContactState;
+    use crate::model::contact::ContactState;
     use crate::record::Sample;
 
     /// A blank sample at time `t`.

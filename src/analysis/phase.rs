@@ -26,7 +26,7 @@
 //! nothing.
 
 use super::RigInfo;
-use crate::contact::ContactState;
+use crate::model::contact::ContactState;
 use crate::record::Sample;
 use std::fmt;
 

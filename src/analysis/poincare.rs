@@ -51,7 +51,7 @@ pub fn poincare(window: &[Sample]) -> Vec<Dot> {
 mod tests {
     use super::*;
     use crate::analysis::synth::record;
-    use crate::contact::ContactState;
+    use crate::model::contact::ContactState;
     use std::f64::consts::TAU;
 
     #[test]

@@ -89,7 +89,7 @@ pub fn peaks(spec: &[(f64, f64)], count: usize) -> Vec<(f64, f64)> {
 mod tests {
     use super::*;
     use crate::analysis::synth::record;
-    use crate::contact::ContactState;
+    use crate::model::contact::ContactState;
     use std::f64::consts::TAU;
 
     #[test]

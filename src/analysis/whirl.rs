@@ -76,7 +76,7 @@ pub fn whirl(window: &[Sample]) -> Whirl {
 mod tests {
     use super::*;
     use crate::analysis::synth::record;
-    use crate::contact::ContactState;
+    use crate::model::contact::ContactState;
 
     #[test]
     fn ratios_of_constructed_orbits() {

@@ -11,7 +11,6 @@
 
 pub mod overlay;
 pub mod run;
-pub mod sweep;
 
 use plotters::style::RGBColor;
 use std::path::{Path, PathBuf};

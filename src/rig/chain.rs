@@ -242,7 +242,7 @@ impl Chain {
     /// Lumped reduced-order parameters of this chain: masses and inertias
     /// from its bodies, K_r = K_t and K_tor from its springs (static, without
     /// gravity), D, d, K_p from the shell and rotor.
-    pub fn rom_params(&self) -> crate::params::RomParams {
+    pub fn rom_params(&self) -> crate::model::params::RomParams {
         let rb = &self.bodies[self.rotor.body];
         let (m_b, e) = self
             .imbalance
@@ -256,7 +256,7 @@ impl Chain {
         let dy = rb.com[1] - self.rotor.centre[1];
         let i_axis = rb.inertia[2][2] + rb.mass * (dx * dx + dy * dy);
         let k = self.lateral_stiffness();
-        crate::params::RomParams {
+        crate::model::params::RomParams {
             m: rb.mass - m_b,
             m_b,
             e,

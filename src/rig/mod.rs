@@ -15,7 +15,7 @@ pub mod chain;
 pub mod urdf;
 pub mod view;
 
-use crate::params::RomParams;
+use crate::model::params::RomParams;
 use serde::{Deserialize, Serialize};
 
 /// Standard gravity \[m/s^2\].

@@ -9,8 +9,8 @@
 //! picture. Shell diameter `D`, rotor diameter `d` and the imbalance radius `e`
 //! come from the scenario.
 
-use crate::contact::ContactState;
-use crate::params::RomParams;
+use crate::model::contact::ContactState;
+use crate::model::params::RomParams;
 use crate::record::{ContactPoint, Cylinder, Pose, RigFrame, RigGeometry, Sample};
 
 /// Length of the lab rig's rod, from the top disc's clamp to the bottom disc \[m\].
@@ -145,7 +145,7 @@ mod tests {
 
     #[test]
     fn rod_segment_joins_top_centre_and_disc_centre() {
-        let p = crate::params::table("table-3.3").unwrap().params;
+        let p = crate::model::params::table("table-3.3").unwrap().params;
         let g = RigGeometry::rom(&p);
         let s = Sample {
             x: 0.012,

@@ -12,7 +12,7 @@
 //!   label (quasi-static: the upper half of a cell is the run-up, the lower
 //!   the run-down); black cells ran away, grey ones failed.
 
-use super::{init_font, io_err, label_colour, paths, FAMILY};
+use crate::plot::{init_font, io_err, label_colour, paths, FAMILY};
 use crate::scenario::{AxisValue, Scenario};
 use crate::sweep::grid::{Branch, Grid};
 use crate::sweep::{PointResult, Status};

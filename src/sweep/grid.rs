@@ -2,11 +2,12 @@
 //!
 //! A point is the base scenario's TOML document with the `[sweep]` table
 //! removed and one value of every axis written into its key, parsed again by
-//! [`crate::scenario::parse`]: every rule of a scenario file holds at every
+//! [`crate::run::load_text`]: every rule of a scenario file holds at every
 //! grid point, and a value that breaks one is refused naming the sweep key.
 //! The engine does not matter here: any model the scenario schema knows runs.
 
-use crate::scenario::{parse, AxisValue, Scenario, ScenarioError, SweepMode, SweepSpec, SPEED_KEY};
+use crate::run::load_text as parse;
+use crate::scenario::{AxisValue, Scenario, ScenarioError, SweepMode, SweepSpec, SPEED_KEY};
 
 /// Which way a quasi-static chain is going.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]

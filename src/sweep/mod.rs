@@ -16,11 +16,12 @@
 //! Runs go through [`crate::run::run_into`], so any engine the scenario names
 //! runs. In a quasi-static chain each point starts from the previous point's
 //! final state, read back from its point file: the polar coordinates and
-//! rates on a ROM, the whole multibody state ([`crate::rapier::RigState`],
+//! rates on a ROM, the whole multibody state ([`crate::multibody::RigState`],
 //! `final_rig`) on the rig. Results do not depend on the number of threads: each point (or
 //! quasi-static chain) is computed alone, and the outputs are written in grid
 //! order from the point files.
 
+pub mod figures;
 pub mod grid;
 pub mod outputs;
 
@@ -90,7 +91,7 @@ pub struct PointResult {
     /// The multibody's final state (completed rig runs; a quasi-static chain
     /// on the rig goes on from it, joints, rates and all).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub final_rig: Option<crate::rapier::RigState>,
+    pub final_rig: Option<crate::multibody::RigState>,
     /// Accepted integrator steps.
     pub steps: u64,
     /// Wall time of the run \[s\] (not in `runs.csv`: it differs between machines).
@@ -244,6 +245,27 @@ pub struct SweepReport {
     pub wall_time: f64,
     /// Whether all points are present and the outputs were written.
     pub complete: bool,
+}
+
+impl SweepReport {
+    /// The lines `drillsim sweep` and `drillsim merge` print for the folder `dir`.
+    pub fn text(&self, dir: &Path) -> String {
+        let r = self;
+        let head = format!(
+            "{} points: {} completed, {} diverged, {} failed ({} run now, {} already done, {:.1} s)\n",
+            r.points, r.completed, r.diverged, r.failed, r.ran, r.skipped, r.wall_time
+        );
+        if r.complete {
+            format!("{head}outputs in {}\n", dir.display())
+        } else {
+            format!(
+                "{head}{} of {} points in {}; the rest belong to other shards: join them with `drillsim merge`\n",
+                r.completed + r.diverged + r.failed,
+                r.points,
+                dir.display()
+            )
+        }
+    }
 }
 
 /// Errors of a sweep: bad input (exit 2) or I/O (exit 1).
@@ -468,7 +490,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(SweepReport, Vec<usize>), 
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "scenario".into());
-    let base = crate::scenario::parse(&m.text, &m.source, &stem).map_err(SweepError::Input)?;
+    let base = crate::run::load_text(&m.text, &m.source, &stem).map_err(SweepError::Input)?;
     let grid = grid::expand(&base).map_err(SweepError::Input)?;
     prepare(out, &base, &grid)?;
     for p in &grid.points {

@@ -10,7 +10,7 @@
 //!   once-per-revolution dots of every completed run;
 //! - `sweep.json`: counts (completed, diverged, failed), labels, the axes, the
 //!   clearance, total integrator steps and run wall time;
-//! - `characteristic.png`, `extremes.png`, `phase-map.png` (see [`crate::plot::sweep`]).
+//! - `characteristic.png`, `extremes.png`, `phase-map.png` (see [`crate::sweep::figures`]).
 
 use super::grid::Grid;
 use super::{PointResult, Status};
@@ -177,5 +177,5 @@ pub fn write(
     };
     let json = serde_json::to_vec_pretty(&summary).map_err(std::io::Error::other)?;
     write_atomic(&dir.join("sweep.json"), &json)?;
-    crate::plot::sweep::all(dir, base, grid, results)
+    crate::sweep::figures::all(dir, base, grid, results)
 }

@@ -5,12 +5,12 @@
 //! weight tilts the rig's hanging disc, a moment the planar ROM lacks).
 
 use super::{Check, Tolerance};
-use crate::contact::{ContactLaw, ContactState, FrictionLaw};
-use crate::rapier::{RapierSettings, RigSim};
+use crate::model::contact::{ContactLaw, ContactState, FrictionLaw};
+use crate::model::drive::Drive;
+use crate::multibody::{RapierSettings, RigSim};
 use crate::record::{Memory, Sample};
 use crate::reduce::Identified;
 use crate::rig::chain::Chain;
-use crate::rom::engine::Drive;
 use std::path::Path;
 
 const SUITE: &str = "cross";
@@ -73,7 +73,7 @@ fn run_rig(
 }
 
 fn run_rom(text: &str) -> Vec<Sample> {
-    let sc = crate::scenario::parse(text, "<identified rom>", "rom").expect("a valid ROM scenario");
+    let sc = crate::run::load_text(text, "<identified rom>", "rom").expect("a valid ROM scenario");
     let mut m = Memory::default();
     crate::run::run_into(&sc, &mut m).expect("memory sink");
     m.samples
@@ -131,7 +131,7 @@ pub fn backward_whirl_runs(
     rpm: f64,
     duration: f64,
 ) -> (Vec<Sample>, Vec<Sample>, String) {
-    let omega = crate::scenario::rpm(rpm);
+    let omega = crate::model::drive::rpm(rpm);
     let d = 2.0 * chain.rotor.radius;
     let dd = 2.0 * chain.shell.inner_radius;
     let w_whirl = -omega * d / (dd - d);
@@ -220,7 +220,7 @@ pub fn speed_sweep_texts(id: &Identified, sw: &SpeedSweep) -> (String, String) {
 /// Runs every point of a sweep scenario's grid from its initial state, in
 /// parallel; results in grid order.
 fn run_grid(text: &str, name: &str) -> Vec<crate::sweep::PointResult> {
-    let sc = crate::scenario::parse(text, name, name).expect("a valid sweep scenario");
+    let sc = crate::run::load_text(text, name, name).expect("a valid sweep scenario");
     crate::sweep::run_in_memory(&crate::sweep::grid::expand(&sc).expect("a valid grid"))
 }
 
@@ -387,7 +387,7 @@ fn rolling_existence_checks(
     progress: &mut dyn FnMut(&str),
 ) -> Vec<Check> {
     let limit = rolling_limit(chain, id.lateral_frequency);
-    let rpm = limit * 60.0 / std::f64::consts::TAU;
+    let rpm = crate::model::drive::to_rpm(limit);
     progress(&format!(
         "cross: rolling backward whirl just above and below its lowest drive speed {rpm:.2} rpm"
     ));
@@ -477,11 +477,11 @@ fn write_outputs(
     let labels = ["rom".to_string(), "rapier".to_string()];
     let (rec, _) = crate::sink::rerun::Recording::open(&dest, &file, &labels, "validation")
         .map_err(|e| std::io::Error::other(e.to_string()))?;
-    let rom_sc = crate::scenario::parse(rom_text, "<identified rom>", "rom")
+    let rom_sc = crate::run::load_text(rom_text, "<identified rom>", "rom")
         .map_err(|e| std::io::Error::other(e.to_string()))?;
-    let rig_sc = crate::scenario::default_scenario();
+    let rig_sc = crate::run::default_scenario();
     for (k, (sc, samples)) in [(&rom_sc, rom), (&rig_sc, rig)].into_iter().enumerate() {
-        let mut sink = rec.sink(k, sc, sc.frame_rate)?;
+        let mut sink = rec.sink(k, &sc.info(), sc.frame_rate)?;
         for s in samples {
             sink.sample(s)?;
         }
@@ -611,7 +611,7 @@ pub fn checks(fast: bool, outputs: Option<&Path>, progress: &mut dyn FnMut(&str)
         // centre about 1 mm away from the imbalance, which cancels most of
         // the centrifugal response at 40 rpm; the ROMs have no such term.
         progress("cross: no contact, 20 s at 40 rpm, no gravity, rig and rom.exact3 (identified without gravity)");
-        let omega = crate::scenario::rpm(40.0);
+        let omega = crate::model::drive::rpm(40.0);
         let law = ContactLaw {
             k_p: chain.shell.stiffness,
             c_p: 0.0,

@@ -6,7 +6,7 @@
 
 use super::{Check, Tolerance};
 use crate::analysis::{self, RigInfo};
-use crate::contact::ContactState;
+use crate::model::contact::ContactState;
 use crate::record::{Memory, Sample};
 use std::path::Path;
 
@@ -16,7 +16,7 @@ fn run(file: &str) -> Option<(crate::scenario::Scenario, Vec<Sample>)> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("scenarios")
         .join(file);
-    let sc = crate::scenario::load(&path).ok()?;
+    let sc = crate::run::load(&path).ok()?;
     let mut m = Memory::default();
     crate::run::run_into(&sc, &mut m).ok()?;
     Some((sc, m.samples))
@@ -216,7 +216,7 @@ pub fn return_to_centre_checks(progress: &mut dyn FnMut(&str)) -> Vec<Check> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("scenarios")
         .join("sweep-figs-4.6-4.8-exact3.toml");
-    let Some(grid) = crate::scenario::load(&path)
+    let Some(grid) = crate::run::load(&path)
         .ok()
         .and_then(|sc| crate::sweep::grid::expand(&sc).ok())
     else {

@@ -13,7 +13,7 @@ fn stats(file: &str) -> Option<Statistics> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("scenarios")
         .join(file);
-    let sc = crate::scenario::load(&path).ok()?;
+    let sc = crate::run::load(&path).ok()?;
     let mut acc = SummaryAccumulator::new(sc.transient);
     crate::run::run_into(&sc, &mut acc).ok()?;
     acc.statistics()

@@ -26,6 +26,7 @@ pub mod theory;
 
 use serde::Serialize;
 use std::fmt::Write as _;
+use std::path::Path;
 
 /// How a measured value is held against its reference.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -271,4 +272,40 @@ mod tests {
         assert_eq!(verdict(1.5, 1.0, Tolerance::AtMost), Verdict::Fail);
         assert_eq!(verdict(0.5, 1.0, Tolerance::AtLeast), Verdict::Fail);
     }
+}
+
+/// Writes `validation.md` and `validation.json` of `checks` into `out`
+/// (atomically); the error names the file.
+pub fn write_reports(out: &Path, checks: &[Check], command: &str) -> Result<(), String> {
+    let md = markdown(checks, command);
+    let json = serde_json::to_vec_pretty(checks).unwrap_or_default();
+    for (name, bytes) in [
+        ("validation.md", md.as_bytes()),
+        ("validation.json", &json[..]),
+    ] {
+        crate::sink::write_atomic(&out.join(name), bytes)
+            .map_err(|e| format!("writing {}: {e}", out.join(name).display()))?;
+    }
+    Ok(())
+}
+
+/// The table `drillsim validate` prints: one line per check, then the counts
+/// (`seconds` of wall time, the report in `report`).
+pub fn table(checks: &[Check], seconds: f64, report: &Path) -> String {
+    let mut s = String::new();
+    for c in checks {
+        let _ = writeln!(
+            s,
+            "{:<12} {:<44} {:>14.6} {:>14.6}  {:?}",
+            c.suite, c.name, c.measured, c.reference, c.verdict
+        );
+    }
+    let (p, m, f) = counts(checks);
+    let _ = writeln!(
+        s,
+        "{} checks: {p} pass, {m} marginal, {f} fail ({seconds:.0} s); report in {}",
+        checks.len(),
+        report.display()
+    );
+    s
 }

@@ -1,13 +1,13 @@
 //! Checks against closed-form theory.
 
 use super::{Check, Tolerance};
-use crate::contact::{ContactLaw, FrictionLaw};
-use crate::params::RomParams;
-use crate::rapier::{RapierSettings, RigSim};
+use crate::model::contact::{ContactLaw, FrictionLaw};
+use crate::model::drive::Drive;
+use crate::model::params::RomParams;
+use crate::multibody::{RapierSettings, RigSim};
 use crate::record::{Memory, Sample};
 use crate::rig::urdf::chain_of;
 use crate::rig::Rig;
-use crate::rom::engine::Drive;
 use rapier3d_f64::prelude::Vector;
 use std::f64::consts::{PI, TAU};
 
@@ -40,7 +40,7 @@ pub fn jeffcott_amplitude(m_b: f64, e: f64, m_t: f64, r: f64) -> f64 {
 
 fn rom_jeffcott(p: &RomParams, r: f64, duration: f64) -> Vec<Sample> {
     let omega_n = (p.k_r / (p.m + p.m_b)).sqrt();
-    let rpm = r * omega_n * 60.0 / TAU;
+    let rpm = crate::model::drive::to_rpm(r * omega_n);
     let text = format!(
         "schema = 1\nmodel = \"rom.exact3\"\nduration = {duration:?}\n[rig]\n\
          m = {:?}\nm_b = {:?}\ne = {:?}\ni1 = {:?}\ni2 = {:?}\ni3 = {:?}\nk_r = {:?}\nk_t = {:?}\nk_tor = {:?}\n\
@@ -50,7 +50,7 @@ fn rom_jeffcott(p: &RomParams, r: f64, duration: f64) -> Vec<Sample> {
         p.m, p.m_b, p.e, p.i1, p.i2, p.i3, p.k_r, p.k_t, p.k_tor, p.k_p, p.shell_diameter, p.rotor_diameter
     );
     let sc =
-        crate::scenario::parse(&text, "<jeffcott>", "jeffcott").expect("a valid Jeffcott scenario");
+        crate::run::load_text(&text, "<jeffcott>", "jeffcott").expect("a valid Jeffcott scenario");
     let mut m = Memory::default();
     crate::run::run_into(&sc, &mut m).expect("memory sink");
     m.samples
@@ -69,7 +69,7 @@ fn equilibrium_checks() -> Vec<Check> {
              rho0 = {rho0:?}\nc_r = 2.0\nc_t = 2.0\nc_tor = 0.05\n[contact]\npair = \"rubber-aluminium\"\n\
              damping = 20.0\n[drive]\ntorque = 0.0\n[initial]\nrho = 0.005\nphi = 0.2\nalpha = 0.3\n"
         );
-        let sc = crate::scenario::parse(&text, "<equilibrium>", "equilibrium")
+        let sc = crate::run::load_text(&text, "<equilibrium>", "equilibrium")
             .expect("a valid equilibrium scenario");
         let mut m = Memory::default();
         crate::run::run_into(&sc, &mut m).expect("memory sink");

@@ -30,9 +30,9 @@
 //!
 //! Every rod joint axis needs a spring; the shell needs its element.
 
-use super::chain::{Body, Chain, Joint, JointKind, RotorContact, Shape, ShellContact, Vec3};
-use super::Rig;
 use crate::record::Cylinder;
+use crate::rig::chain::{Body, Chain, Joint, JointKind, RotorContact, Shape, ShellContact, Vec3};
+use crate::rig::Rig;
 use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::path::Path;

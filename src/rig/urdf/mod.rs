@@ -1,0 +1,5 @@
+//! The rig's URDF: writer and reader (see [`read`]).
+
+pub mod read;
+
+pub use read::*;

@@ -1,0 +1,192 @@
+//! Errors of a scenario file and the checker that builds them: every
+//! refusal names the file, the key (a dotted path), the value as written, the
+//! rule broken and, where TOML gives one, the line.
+
+use std::fmt;
+
+/// A refused scenario: where, what, and which rule.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenarioError {
+    /// The file (or `<embedded default>`).
+    pub file: String,
+    /// The key, as a dotted path (`rig.m_b`).
+    pub key: String,
+    /// The offending value as written (empty when the key is missing).
+    pub value: String,
+    /// The rule broken, in words.
+    pub rule: String,
+    /// The 1-based line, where known.
+    pub line: Option<usize>,
+}
+
+impl fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.line {
+            Some(l) => write!(f, "{}:{}: ", self.file, l)?,
+            None => write!(f, "{}: ", self.file)?,
+        }
+        if self.key.is_empty() {
+            write!(f, "{}", self.rule)
+        } else if self.value.is_empty() {
+            write!(f, "key `{}`: {}", self.key, self.rule)
+        } else {
+            write!(f, "key `{}` = {}: {}", self.key, self.value, self.rule)
+        }
+    }
+}
+
+impl std::error::Error for ScenarioError {}
+
+/// Builds the errors of one scenario text: each names the file, the key,
+/// the value and the rule, and the key's line where the text has it.
+pub struct Checker<'a> {
+    file: &'a str,
+    text: &'a str,
+    doc: Option<toml::Spanned<toml::de::DeTable<'a>>>,
+}
+
+impl<'a> Checker<'a> {
+    /// A checker of `text`, read from `file`.
+    pub fn new(file: &'a str, text: &'a str) -> Self {
+        Checker {
+            file,
+            text,
+            doc: toml::de::DeTable::parse(text).ok(),
+        }
+    }
+
+    /// The 1-based line of the dotted `key` in the text, where it is written.
+    pub fn line_of(&self, key: &str) -> Option<usize> {
+        let doc = self.doc.as_ref()?;
+        let mut parts = key.split('.');
+        let first = parts.next()?;
+        let mut span = None;
+        let mut cur: Option<&toml::de::DeValue<'a>> = None;
+        for (k, v) in doc.get_ref().iter() {
+            if k.get_ref().as_ref() == first {
+                span = Some(v.span());
+                cur = Some(v.get_ref());
+            }
+        }
+        for p in parts {
+            let v = cur?.get(p)?;
+            span = Some(v.span());
+            cur = Some(v.get_ref());
+        }
+        span.map(|s| {
+            self.text[..s.start.min(self.text.len())]
+                .matches('\n')
+                .count()
+                + 1
+        })
+    }
+
+    /// The error: `key` = `value` breaks `rule`.
+    pub fn err(
+        &self,
+        key: &str,
+        value: impl fmt::Display,
+        rule: impl Into<String>,
+    ) -> ScenarioError {
+        ScenarioError {
+            file: self.file.to_string(),
+            key: key.to_string(),
+            value: value.to_string(),
+            rule: rule.into(),
+            line: self.line_of(key),
+        }
+    }
+
+    /// `x` if it is finite and > 0.
+    pub fn positive(&self, key: &str, x: f64) -> Result<f64, ScenarioError> {
+        if x.is_finite() && x > 0.0 {
+            Ok(x)
+        } else {
+            Err(self.err(key, x, "must be a finite number > 0"))
+        }
+    }
+
+    /// `x` if it is finite and >= 0.
+    pub fn non_negative(&self, key: &str, x: f64) -> Result<f64, ScenarioError> {
+        if x.is_finite() && x >= 0.0 {
+            Ok(x)
+        } else {
+            Err(self.err(key, x, "must be a finite number >= 0"))
+        }
+    }
+
+    /// `x` if it is finite.
+    pub fn finite(&self, key: &str, x: f64) -> Result<f64, ScenarioError> {
+        if x.is_finite() {
+            Ok(x)
+        } else {
+            Err(self.err(key, x, "must be a finite number"))
+        }
+    }
+}
+
+/// The dotted key whose value spans byte `pos` of the document.
+fn key_at(text: &str, pos: usize) -> Option<String> {
+    fn walk(prefix: &str, table: &toml::de::DeTable<'_>, pos: usize) -> Option<String> {
+        for (k, v) in table.iter() {
+            let key = if prefix.is_empty() {
+                k.get_ref().to_string()
+            } else {
+                format!("{prefix}.{}", k.get_ref())
+            };
+            let span = v.span();
+            if let toml::de::DeValue::Table(t) = v.get_ref() {
+                if let Some(found) = walk(&key, t, pos) {
+                    return Some(found);
+                }
+            } else if span.start <= pos && pos < span.end.max(span.start + 1) {
+                return Some(key);
+            }
+        }
+        None
+    }
+    let doc = toml::de::DeTable::parse(text).ok()?;
+    walk("", doc.get_ref(), pos)
+}
+
+/// The error of a text that is not valid TOML or does not fit the schema
+/// (an unknown key, a missing one, a wrong type), from the TOML reader's.
+pub fn toml_error(text: &str, file: &str, e: &toml::de::Error) -> ScenarioError {
+    let line = e
+        .span()
+        .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+    let msg = e.message().trim().to_string();
+    let key = msg
+        .split('`')
+        .nth(1)
+        .filter(|_| msg.starts_with("unknown field") || msg.starts_with("missing field"))
+        .unwrap_or("")
+        .to_string();
+    let key = if key.is_empty() {
+        e.span()
+            .and_then(|sp| key_at(text, sp.start))
+            .unwrap_or_default()
+    } else {
+        key
+    };
+    let value = e
+        .span()
+        .map(|sp| {
+            text[sp.start.min(text.len())..sp.end.min(text.len())]
+                .trim()
+                .to_string()
+        })
+        .unwrap_or_default();
+    let value = if value.contains('\n') || value.len() > 60 {
+        String::new()
+    } else {
+        value
+    };
+    ScenarioError {
+        file: file.to_string(),
+        key,
+        value,
+        rule: msg,
+        line,
+    }
+}

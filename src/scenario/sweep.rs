@@ -1,0 +1,235 @@
+//! The `[sweep]` table: the grid of a sweep, its mode and axes.
+//!
+//! Every key other than `mode` is a dotted path to a scenario key in one of the
+//! tables `rig`, `contact`, `drive`, `initial`, `integrator`, `output` (for
+//! example `rig.k_r`, `initial.rho`, `contact.pair`), and its value is the
+//! list of values to take (`[0.01, 0.03]`, `["rubber-rubber", ...]`) or a range
+//! `{ from, to, step }` / `{ from, to, count }` (both ends included; `step`
+//! non-zero and heading from `from` to `to`; `count >= 1`). Two keys have a
+//! meaning beyond their path: `contact.mu` under the `switch` law sets
+//! `mu_s = mu_k = mu`, and `contact.pair` replaces any `mu`, `mu_s`, `mu_k`;
+//! `drive.speed_rpm` replaces any `torque` or `ramp`. The grid is the
+//! Cartesian product of the axes. `mode = "quasi-static"` needs a
+//! `drive.speed_rpm` axis: for each combination of the other axes the speeds
+//! run up and then down, each run starting from the final state of the one
+//! before. This module checks the table's shape; every grid point is then
+//! checked as a whole scenario by [`crate::sweep::grid`].
+
+use super::check::{Checker, ScenarioError};
+use std::fmt;
+
+/// How the runs of a sweep start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SweepMode {
+    /// Every grid point starts from the scenario's initial state.
+    Independent,
+    /// Run-up then run-down in drive speed, each run starting from the final
+    /// state of the previous one (hysteresis shows).
+    QuasiStatic,
+}
+
+/// One value of a sweep axis.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(untagged)]
+pub enum AxisValue {
+    /// A number.
+    Number(f64),
+    /// A name (friction pair, law, method, ...).
+    Text(String),
+}
+
+impl fmt::Display for AxisValue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            AxisValue::Number(x) => write!(f, "{x}"),
+            AxisValue::Text(t) => write!(f, "{t}"),
+        }
+    }
+}
+
+/// One axis of a sweep grid.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Axis {
+    /// Dotted scenario key (`rig.m_b`, `drive.speed_rpm`).
+    pub key: String,
+    /// The values, in order.
+    pub values: Vec<AxisValue>,
+    /// 1-based line of the axis in the scenario file, where known.
+    pub line: Option<usize>,
+}
+
+/// The `[sweep]` table: mode and axes (the speed axis, if any, last).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SweepSpec {
+    /// Independent runs or a quasi-static run-up/run-down.
+    pub mode: SweepMode,
+    /// The axes; the grid is their Cartesian product, the last varying fastest.
+    pub axes: Vec<Axis>,
+}
+
+/// The sweep key of the drive speed.
+pub const SPEED_KEY: &str = "drive.speed_rpm";
+
+/// The scenario tables whose keys a sweep may vary.
+pub const SWEEP_TABLES: [&str; 6] = ["rig", "contact", "drive", "initial", "integrator", "output"];
+
+/// Checks the shape of the `[sweep]` table (every grid point is checked as a
+/// whole scenario by [`crate::sweep::grid`]).
+pub(super) fn parse(c: &Checker<'_>, t: &toml::Table) -> Result<SweepSpec, ScenarioError> {
+    let mut mode = SweepMode::Independent;
+    let mut axes = Vec::new();
+    for (k, v) in t {
+        let key = format!("sweep.{k}");
+        if k == "mode" {
+            mode = match v.as_str() {
+                Some("independent") => SweepMode::Independent,
+                Some("quasi-static") => SweepMode::QuasiStatic,
+                _ => {
+                    return Err(c.err(
+                        &key,
+                        v,
+                        "unknown sweep mode; known: independent, quasi-static",
+                    ))
+                }
+            };
+            continue;
+        }
+        let Some(table) = v.as_table().filter(|_| SWEEP_TABLES.contains(&k.as_str())) else {
+            return Err(c.err(
+                &key,
+                "",
+                format!(
+                    "names no parameter: sweep keys are `mode` or dotted scenario keys in {}",
+                    SWEEP_TABLES.join(", ")
+                ),
+            ));
+        };
+        for (sub, val) in table {
+            let key = format!("sweep.{k}.{sub}");
+            let values = axis_values(c, &key, val)?;
+            axes.push(Axis {
+                key: format!("{k}.{sub}"),
+                values,
+                line: c.line_of(&key),
+            });
+        }
+    }
+    if axes.is_empty() {
+        return Err(c.err("sweep", "", "the sweep has no axis"));
+    }
+    // The speed axis varies fastest (it is the chain of a quasi-static sweep).
+    axes.sort_by_key(|a| a.key == SPEED_KEY);
+    if mode == SweepMode::QuasiStatic && !axes.iter().any(|a| a.key == SPEED_KEY) {
+        return Err(c.err(
+            "sweep.mode",
+            "\"quasi-static\"",
+            format!("a quasi-static sweep needs a `{SPEED_KEY}` axis"),
+        ));
+    }
+    Ok(SweepSpec { mode, axes })
+}
+
+fn axis_values(
+    c: &Checker<'_>,
+    key: &str,
+    v: &toml::Value,
+) -> Result<Vec<AxisValue>, ScenarioError> {
+    let num = |x: &toml::Value| -> Option<f64> {
+        x.as_float().or_else(|| x.as_integer().map(|i| i as f64))
+    };
+    match v {
+        toml::Value::Array(a) => {
+            if a.is_empty() {
+                return Err(c.err(key, "[]", "empty list: give at least one value"));
+            }
+            a.iter()
+                .map(|x| match (num(x), x.as_str()) {
+                    (Some(f), _) if f.is_finite() => Ok(AxisValue::Number(f)),
+                    (_, Some(s)) => Ok(AxisValue::Text(s.to_string())),
+                    _ => Err(c.err(key, x, "list values must be finite numbers or strings")),
+                })
+                .collect()
+        }
+        toml::Value::Table(t) => {
+            for k in t.keys() {
+                if !["from", "to", "step", "count"].contains(&k.as_str()) {
+                    return Err(c.err(
+                        &format!("{key}.{k}"),
+                        "",
+                        "unknown range key; a range is { from, to, step } or { from, to, count }",
+                    ));
+                }
+            }
+            let get = |name: &str| -> Result<Option<f64>, ScenarioError> {
+                match t.get(name) {
+                    None => Ok(None),
+                    Some(x) => match num(x) {
+                        Some(f) if f.is_finite() => Ok(Some(f)),
+                        _ => Err(c.err(&format!("{key}.{name}"), x, "must be a finite number")),
+                    },
+                }
+            };
+            let (Some(from), Some(to)) = (get("from")?, get("to")?) else {
+                return Err(c.err(key, "", "a range needs `from` and `to`"));
+            };
+            match (get("step")?, get("count")?) {
+                (Some(step), None) => {
+                    if step == 0.0 {
+                        return Err(c.err(
+                            &format!("{key}.step"),
+                            step,
+                            "the step must not be zero",
+                        ));
+                    }
+                    if (to - from) * step < 0.0 {
+                        return Err(c.err(
+                            key,
+                            "",
+                            format!("empty range: a step of {step} never goes from {from} to {to}"),
+                        ));
+                    }
+                    let n = ((to - from) / step + 1e-9).floor() as usize + 1;
+                    if n > 1_000_000 {
+                        return Err(c.err(&format!("{key}.step"), step, "more than 10^6 values"));
+                    }
+                    Ok((0..n)
+                        .map(|i| AxisValue::Number(from + i as f64 * step))
+                        .collect())
+                }
+                (None, Some(count)) => {
+                    if count < 1.0 || count.fract() != 0.0 || count > 1e6 {
+                        return Err(c.err(
+                            &format!("{key}.count"),
+                            count,
+                            "must be a whole number from 1 to 10^6",
+                        ));
+                    }
+                    let n = count as usize;
+                    if n == 1 && from != to {
+                        return Err(c.err(
+                            &format!("{key}.count"),
+                            count,
+                            "count = 1 needs from = to",
+                        ));
+                    }
+                    Ok((0..n)
+                        .map(|i| {
+                            AxisValue::Number(if n == 1 {
+                                from
+                            } else {
+                                from + (to - from) * i as f64 / (n - 1) as f64
+                            })
+                        })
+                        .collect())
+                }
+                _ => Err(c.err(key, "", "a range needs exactly one of `step` or `count`")),
+            }
+        }
+        other => Err(c.err(
+            key,
+            other,
+            "an axis is a list of values or a range { from, to, step | count }",
+        )),
+    }
+}
