@@ -19,11 +19,11 @@
 //!   built from records; [`run`]: scenario -> engine -> sinks.
 pub mod analysis;
 pub mod bench;
-pub mod contact;
+pub mod cli;
 pub mod eigen;
-pub mod params;
+pub mod model;
+pub mod multibody;
 pub mod plot;
-pub mod rapier;
 pub mod record;
 pub mod reduce;
 pub mod rig;

@@ -1,6 +1,6 @@
 //! Streaming summary statistics of a run (`summary.json`).
 
-use crate::contact::ContactState;
+use crate::model::contact::ContactState;
 use crate::record::{Outcome, Sample, Sink};
 use serde::Serialize;
 

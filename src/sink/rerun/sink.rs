@@ -24,13 +24,11 @@
 //! they come. One timeline: `sim_time` (seconds); `log_time` and `log_tick`
 //! are turned off.
 
-pub mod blueprint;
-pub mod target;
-
-use crate::contact::ContactState;
+use super::target::{check_file, viewer_hint, viewer_listens, Destination, RecordingError};
+use crate::model::contact::ContactState;
+use crate::record::RunInfo;
 use crate::record::{Outcome, RigFrame, RigGeometry, Sample, Sink};
 use crate::rig::view::rom_frame;
-use crate::scenario::Scenario;
 use rerun::{
     Arrows3D, Color, Cylinders3D, Ellipsoids3D, FillMode, LineStrips2D, Points2D, Points3D,
     Quaternion, RecordingStream, RecordingStreamBuilder, Scalars, SeriesLines, StateChange,
@@ -38,7 +36,6 @@ use rerun::{
 };
 use std::path::{Path, PathBuf};
 use std::time::Duration;
-use target::{check_file, viewer_hint, viewer_listens, Destination, RecordingError};
 
 /// Samples buffered per `send_columns` call.
 pub const CHUNK_ROWS: usize = 1000;
@@ -124,7 +121,7 @@ impl Recording {
         let builder = || {
             RecordingStreamBuilder::new(APP_ID)
                 .recording_name(name)
-                .with_blueprint(blueprint::blueprint(&roots, labels))
+                .with_blueprint(super::blueprint::blueprint(&roots, labels))
         };
         let rerr = |what: String, e: &dyn std::fmt::Display| RecordingError {
             what,
@@ -214,11 +211,11 @@ impl Recording {
     }
 
     /// A sink for run number `index` (its label given to [`Recording::open`]).
-    pub fn sink(&self, index: usize, sc: &Scenario, frame_rate: f64) -> std::io::Result<RerunSink> {
+    pub fn sink(&self, index: usize, run: &RunInfo, frame_rate: f64) -> std::io::Result<RerunSink> {
         let root = self.roots.get(index).cloned().unwrap_or_default();
         let label = self.labels.get(index).cloned().unwrap_or_default();
         let colour = (self.roots.len() > 1).then(|| RUN_COLOURS[index % RUN_COLOURS.len()]);
-        RerunSink::new(self.stream.clone(), root, label, colour, sc, frame_rate)
+        RerunSink::new(self.stream.clone(), root, label, colour, run, frame_rate)
     }
 
     /// Flushes everything; a file is completed (footer written) and renamed
@@ -343,7 +340,7 @@ pub struct RerunSink {
     root: String,
     label: String,
     colour: Option<[u8; 3]>,
-    params: crate::params::RomParams,
+    params: crate::model::params::RomParams,
     geometry: Option<RigGeometry>,
     engine_frames: bool,
     frame_period: f64,
@@ -365,7 +362,7 @@ impl RerunSink {
         root: String,
         label: String,
         colour: Option<[u8; 3]>,
-        sc: &Scenario,
+        run: &RunInfo,
         frame_rate: f64,
     ) -> std::io::Result<Self> {
         let sink = RerunSink {
@@ -373,7 +370,7 @@ impl RerunSink {
             root,
             label,
             colour,
-            params: sc.params,
+            params: run.params,
             geometry: None,
             engine_frames: false,
             frame_period: 1.0 / frame_rate.max(1e-9),
@@ -381,14 +378,14 @@ impl RerunSink {
             cols: Columns::default(),
             piece: Vec::new(),
             piece_start: 0.0,
-            piece_len: (sc.duration / 200.0).max(1.0),
+            piece_len: (run.duration / 200.0).max(1.0),
             pieces: 0,
             poincare: Vec::new(),
             prev: None,
             state: None,
             frames: Frames::default(),
         };
-        sink.log_static_run(sc).map_err(io_err)?;
+        sink.log_static_run(run).map_err(io_err)?;
         Ok(sink)
     }
 
@@ -404,17 +401,17 @@ impl RerunSink {
         }
     }
 
-    fn log_static_run(&self, sc: &Scenario) -> Result<(), Box<dyn std::error::Error>> {
+    fn log_static_run(&self, run: &RunInfo) -> Result<(), Box<dyn std::error::Error>> {
         let rec = &self.rec;
         rec.log_static(
             self.path("docs/scenario"),
             &TextDocument::from_markdown(format!(
                 "# {} ({})\n\nSource: `{}`, hash `{}`\n\n```toml\n{}\n```\n",
-                sc.name,
-                sc.model.name(),
-                sc.source,
-                sc.hash(),
-                sc.text.trim_end()
+                run.name,
+                run.model,
+                run.source,
+                run.hash,
+                run.text.trim_end()
             )),
         )?;
         let line = |names: &[String]| {
@@ -439,7 +436,7 @@ impl RerunSink {
             &line(&[self.series_name("F_n"), self.series_name("F_t")]),
         )?;
         // Orbit: the clearance circle, as seen from above.
-        let delta = sc.params.clearance();
+        let delta = run.params.clearance();
         let circle: Vec<[f32; 2]> = (0..=180)
             .map(|i| {
                 let a = i as f64 * std::f64::consts::TAU / 180.0;
@@ -788,6 +785,10 @@ impl Sink for RerunSink {
         Ok(())
     }
 
+    fn summary(&mut self, json: &str) -> std::io::Result<()> {
+        self.log_summary(json)
+    }
+
     fn finish(&mut self, _outcome: &Outcome) -> std::io::Result<()> {
         (|| -> Result<(), Box<dyn std::error::Error>> {
             if let Some(last) = self.prev {
@@ -805,32 +806,4 @@ impl Sink for RerunSink {
         })()
         .map_err(io_err)
     }
-}
-
-/// Runs `sc` into `dir` (samples.csv, summary.json) and logs it as run number
-/// `index` of `rec`, its summary included.
-pub fn record_run(
-    rec: &Recording,
-    index: usize,
-    sc: &Scenario,
-    dir: &Path,
-    frame_rate: f64,
-    extra: Option<&mut dyn crate::record::Sink>,
-) -> std::io::Result<(
-    crate::run::RunReport,
-    Option<crate::sink::summary::Statistics>,
-)> {
-    let mut sink = rec.sink(index, sc, frame_rate)?;
-    let result = match extra {
-        None => crate::run::run_to_dir(sc, dir, Some(&mut sink))?,
-        Some(e) => {
-            let mut tee = crate::record::Tee::new();
-            tee.push(&mut sink);
-            tee.push(e);
-            crate::run::run_to_dir(sc, dir, Some(&mut tee))?
-        }
-    };
-    let json = std::fs::read_to_string(dir.join("summary.json"))?;
-    sink.log_summary(&json)?;
-    Ok(result)
 }

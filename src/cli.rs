@@ -1,0 +1,257 @@
+//! The work of each `drillsim` subcommand, as `src/main.rs` dispatches it
+//! (main holds only the clap definitions): load and check the input, call
+//! the library, print what the command prints. Every handler returns a
+//! [`Failure`] (the message and the exit code: 2 for refused input, 1 for a
+//! failure on the way), which `main` reports once.
+
+use crate::scenario::Scenario;
+use crate::sink::rerun::target::{plan, RerunTarget};
+use crate::sink::rerun::Recording;
+use crate::sweep::{grid::Shard, SweepError};
+use crate::{bench, eigen, reduce, rig, run, sink, sweep, validate};
+use std::fmt::Display;
+use std::path::{Path, PathBuf};
+
+/// Why a command stopped: the message after `error: ` and the exit code.
+pub struct Failure {
+    /// What to print after `error: ` (empty: already reported).
+    pub msg: String,
+    /// The exit code.
+    pub code: u8,
+}
+
+/// Refused input (a scenario, an option, a destination): exit code 2.
+pub fn refused(msg: impl Display) -> Failure {
+    Failure {
+        msg: msg.to_string(),
+        code: 2,
+    }
+}
+
+/// A failure on the way (I/O, a check, a run): exit code 1.
+pub fn failed(msg: impl Display) -> Failure {
+    Failure {
+        msg: msg.to_string(),
+        code: 1,
+    }
+}
+
+impl From<SweepError> for Failure {
+    fn from(e: SweepError) -> Self {
+        match e {
+            SweepError::Input(e) => refused(e),
+            e => failed(e),
+        }
+    }
+}
+
+/// Loads a scenario file; a refusal carries the hint to `drillsim check`.
+pub fn load(path: &Path) -> Result<Scenario, Failure> {
+    run::load(path).map_err(|e| {
+        refused(format!(
+            "{e}\nhint: `drillsim check FILE` validates a scenario; see README.md for the schema"
+        ))
+    })
+}
+
+/// Writes `text` to `path` atomically.
+pub fn write(path: &Path, text: &str) -> Result<(), Failure> {
+    sink::write_atomic(path, text.as_bytes())
+        .map_err(|e| failed(format!("writing {}: {e}", path.display())))
+}
+
+/// `drillsim check`: validates a scenario (a sweep: every grid point).
+pub fn check(scenario: &Path) -> Result<(), Failure> {
+    let sc = load(scenario)?;
+    if sc.sweep.is_some() {
+        let g = sweep::grid::expand(&sc).map_err(refused)?;
+        println!("sweep: {} grid points, all valid", g.points.len());
+    }
+    println!(
+        "{}: ok ({}, {} s, hash {})",
+        scenario.display(),
+        sc.model.name(),
+        sc.duration,
+        sc.hash()
+    );
+    Ok(())
+}
+
+/// `drillsim run`: everything is checked and every recording opened before
+/// the first run starts; the recordings go to the runner as sinks.
+pub fn run(
+    scenarios: &[PathBuf],
+    out: Option<&Path>,
+    rerun: Option<&RerunTarget>,
+    opts: run::RunOptions,
+) -> Result<(), Failure> {
+    let mut scs = Vec::new();
+    if scenarios.is_empty() {
+        scs.push(run::default_scenario());
+    }
+    for p in scenarios {
+        scs.push(load(p)?);
+    }
+    run::distinct_names(&scs).map_err(refused)?;
+    if let Some(f) = opts.frame_rate.filter(|f| !(f.is_finite() && *f > 0.0)) {
+        return Err(refused(format!("--frame-rate {f}: must be > 0")));
+    }
+    let (root, dirs) = run::output_dirs(&scs, out);
+    // The command line's recording takes every run; without it, each
+    // scenario's own [output] rerun applies to its run.
+    let targets: Vec<_> = scs.iter().map(|sc| sc.rerun.clone()).collect();
+    let mut recordings = Vec::new();
+    for p in plan(rerun, &targets, &dirs, &root) {
+        if let Some(folder) = p.folder_to_create() {
+            std::fs::create_dir_all(folder)
+                .map_err(|e| refused(format!("cannot create {}: {e}", folder.display())))?;
+        }
+        let labels: Vec<String> = p.runs.iter().map(|&i| scs[i].name.clone()).collect();
+        let name = labels.join(" vs ");
+        let (rec, note) =
+            Recording::open(&p.destination, &p.fallback, &labels, &name).map_err(refused)?;
+        if let Some(n) = note {
+            eprintln!("warning: {n}");
+        }
+        eprintln!("recording {} to {}", name, rec.destination());
+        recordings.push((p.runs, rec));
+    }
+    match run::run_many(&scs, &dirs, recordings, opts) {
+        true => Ok(()),
+        false => Err(failed("")),
+    }
+}
+
+/// `drillsim sweep`: runs (or resumes) the grid of a scenario's `[sweep]` table.
+pub fn sweep(
+    scenario: &Path,
+    out: Option<PathBuf>,
+    threads: usize,
+    shard: Option<&str>,
+    quiet: bool,
+) -> Result<(), Failure> {
+    let sc = load(scenario)?;
+    let shard = match shard.map(Shard::parse) {
+        None => Shard::ALL,
+        Some(s) => s.map_err(|e| refused(format!("--shard: {e}")))?,
+    };
+    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
+    let opts = sweep::Options {
+        out: dir.clone(),
+        threads,
+        shard,
+        progress: !quiet,
+    };
+    print!("{}", sweep::sweep(&sc, &opts)?.text(&dir));
+    Ok(())
+}
+
+/// `drillsim merge`: joins the shard folders of one sweep into `out`.
+pub fn merge(dirs: &[PathBuf], out: Option<PathBuf>) -> Result<(), Failure> {
+    let out = out.unwrap_or_else(|| dirs[0].clone());
+    let (r, missing) = sweep::merge(dirs, &out)?;
+    if let Some(first) = missing.first() {
+        return Err(failed(format!(
+            "{} of {} grid points are in none of the folders (first: {first}); run the missing shards",
+            missing.len(),
+            r.points
+        )));
+    }
+    print!("{}", r.text(&out));
+    Ok(())
+}
+
+/// `drillsim eigen`: the static equilibrium and the Jacobian's eigenvalues.
+pub fn eigen(scenario: &Path, contact: bool, json: bool) -> Result<(), Failure> {
+    let r = eigen::eigen(&load(scenario)?, contact);
+    if json {
+        println!("{}", serde_json::to_string_pretty(&r).unwrap_or_default());
+    } else {
+        print!("{}", r.text());
+    }
+    Ok(())
+}
+
+/// `drillsim model`: writes a rig (default: the lab rig) as URDF.
+pub fn model(rig_file: Option<&Path>, out: Option<&Path>) -> Result<(), Failure> {
+    let rig = match rig_file {
+        None => rig::Rig::lab(),
+        Some(path) => rig::load(path).map_err(refused)?,
+    };
+    let text = rig::urdf::write(&rig);
+    match out {
+        None => print!("{text}"),
+        Some(path) => write(path, &text)?,
+    }
+    Ok(())
+}
+
+/// `drillsim validate`: runs a suite and writes its reports into `out`.
+pub fn validate(suite: &str, out: &Path, fast: bool) -> Result<(), Failure> {
+    std::fs::create_dir_all(out)
+        .map_err(|e| refused(format!("cannot create {}: {e}", out.display())))?;
+    let start = std::time::Instant::now();
+    let checks = validate::run(suite, fast, Some(out), &mut |msg| {
+        eprintln!("[{:>6.1} s] {msg}", start.elapsed().as_secs_f64())
+    });
+    let command = format!(
+        "drillsim validate {suite}{}",
+        if fast { " --fast" } else { "" }
+    );
+    validate::write_reports(out, &checks, &command).map_err(failed)?;
+    let report = out.join("validation.md");
+    print!(
+        "{}",
+        validate::table(&checks, start.elapsed().as_secs_f64(), &report)
+    );
+    match validate::counts(&checks).2 {
+        0 => Ok(()),
+        _ => Err(failed("")),
+    }
+}
+
+/// `drillsim reduce`: identifies a ROM of a URDF rig and writes its scenario.
+pub fn reduce(
+    urdf: &Path,
+    out: Option<&Path>,
+    model: &str,
+    speed_rpm: f64,
+    pair: &str,
+) -> Result<(), Failure> {
+    let chain = rig::urdf::read(urdf).map_err(refused)?;
+    if crate::model::contact::friction_pair(pair).is_none() {
+        return Err(refused(format!("--pair {pair}: unknown friction pair (aluminium-aluminium, rubber-aluminium, rubber-rubber)")));
+    }
+    eprintln!(
+        "identifying {} (static tests on the multibody model, a few seconds)",
+        urdf.display()
+    );
+    let id = reduce::identify(&chain);
+    print!("{}", reduce::table(&id));
+    let text = reduce::rom_scenario(&id, &urdf.display().to_string(), model, speed_rpm, pair);
+    match out {
+        None => print!("\n{text}"),
+        Some(path) => {
+            write(path, &text)?;
+            eprintln!("wrote {}", path.display());
+        }
+    }
+    Ok(())
+}
+
+/// `drillsim bench`: the engine timings, or with `grid` the Figs. 4.6-4.8 sweep.
+pub fn bench(reps: usize, engine: &str, grid: Option<&str>, threads: usize) -> Result<(), Failure> {
+    if let Some(model) = grid {
+        let (b, r) = bench::figs_grid(model, threads).map_err(refused)?;
+        print!("{}", bench::grid_line(&b, &r));
+        return Ok(());
+    }
+    if engine != "rom" {
+        let (costs, impacts) = bench::rapier::suite(reps.clamp(1, 3));
+        print!("{}", bench::rapier::report(&costs, &impacts));
+    }
+    if engine != "rapier" {
+        print!("{}", bench::rom_table(&bench::rom_suite(reps.max(1))));
+    }
+    Ok(())
+}
