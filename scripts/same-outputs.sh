@@ -7,8 +7,11 @@
 #
 #   scripts/same-outputs.sh BIN OUT            # run and hash
 #   scripts/same-outputs.sh BIN OUT REF.txt    # ... and compare with REF.txt (exit 1 on a difference)
+#   ONLY=REGEX scripts/same-outputs.sh ...     # only the commands whose name matches (run-fig-3.7,
+#                                              # sweep-rig, eigen-..., check-...); compares those files
 #
-# Run from anywhere; the commands run in the repository root (scenario paths
+# Run from anywhere; the commands run in the repository root ($REPO, default
+# the script's; run a copy of the script with REPO set while editing it) (scenario paths
 # are recorded in the outputs as given). Two jobs at a time (JOBS=N to change).
 # Excluded, because they are legitimately not deterministic: the wall-clock
 # fields of the JSON outputs (`wall_time`, `run_wall_time`, deleted with jq
@@ -21,7 +24,7 @@ bin=$(realpath "$1")
 out=$(realpath -m "$2")
 ref=${3:+$(realpath "$3")}
 jobs=${JOBS:-2}
-cd "$(dirname "$0")/.."
+cd "${REPO:-$(dirname "$0")/..}"
 rm -rf "$out"
 mkdir -p "$out"
 
@@ -50,6 +53,13 @@ for f in scenarios/*.toml scripts/same-outputs/*.toml; do
 done
 cmds+=("bad-scenario|$bin check scripts/same-outputs.sh")
 
+if [ -n "${ONLY:-}" ]; then
+    kept=()
+    for c in "${cmds[@]}"; do
+        [[ ${c%%|*} =~ $ONLY ]] && kept+=("$c")
+    done
+    cmds=("${kept[@]}")
+fi
 mkdir -p "$out/stdout" "$out/model" "$out/reduce"
 run_one() {
     local name=${1%%|*} cmd=${1#*|}
@@ -81,7 +91,15 @@ done
 (cd "$out" && find . -type f ! -name hashes.txt ! -name '*.rrd' | LC_ALL=C sort | xargs sha256sum) >"$out/hashes.txt"
 echo "$(wc -l <"$out/hashes.txt") files hashed in $out/hashes.txt"
 if [ -n "$ref" ]; then
-    if diff "$ref" "$out/hashes.txt"; then
+    want=$ref
+    if [ -n "${ONLY:-}" ]; then
+        # Only the files this subset writes: those under the folders and
+        # with the stdout names it made.
+        want=$out/reference-subset.txt
+        awk 'NR == FNR { have[$2]; next } ($2 in have)' "$out/hashes.txt" "$ref" >"$want"
+        echo "comparing $(wc -l <"$want") of $(wc -l <"$ref") reference files"
+    fi
+    if diff "$want" "$out/hashes.txt"; then
         echo "same outputs as $ref"
     else
         echo "DIFFERENT outputs from $ref" >&2

@@ -1,220 +1,13 @@
-//! The rig as URDF: a writer ([`write()`], from a [`Rig`]) and a reader
-//! ([`read`], to a [`Chain`]).
-//!
-//! # The file
-//! Standard URDF links and joints, with fixed names the reader looks for:
-//!
-//! - `world`: the root; `shell` is fixed to it at the bottom disc's height.
-//! - `drive`: a `continuous` joint from `world` to `top_disc`, about z.
-//! - Rod joint `j` (1 to N) is written the standard way, as three `continuous`
-//!   joints `rod_j_x`, `rod_j_y`, `rod_j_z` about x, y and z at one point,
-//!   joined by the zero-size, massless links `rod_j_x_link`, `rod_j_y_link`;
-//!   the reader fuses each triplet into one ball joint. Link `rod_j` is the
-//!   segment below joint j. Joints sit at the segments' mid-points, with half
-//!   segments `rod_0` (fixed to the top disc) and `rod_N` (carrying the
-//!   bottom disc): the discrete rod's static stiffness then converges as 1/N^2.
-//! - `bottom_disc` (fixed to `rod_N`) has a collision cylinder: the rotor's
-//!   radius and thickness for the contact; `imbalance` (fixed to it) is the
-//!   unbalanced point mass.
-//! - Joint damping is the standard `<dynamics damping="..."/>`.
-//!
-//! # The extension
-//! What standard URDF cannot say travels in elements of the `drillsim`
-//! namespace (`xmlns:drillsim`), which standard URDF tools ignore:
-//!
-//! ```xml
-//! <drillsim:spring joint="rod_1_x" stiffness="49.8" rest="0"/>   <!-- N m/rad, rad -->
-//! <drillsim:shell link="shell" inner_diameter="0.191" wall="0.00508" length="0.06"
-//!                 contact_stiffness="270000" contact_damping="0"/>  <!-- m, N/m, N s/m -->
-//! ```
-//!
-//! Every rod joint axis needs a spring; the shell needs its element.
+//! The URDF reader: the links and joints of a rig's URDF fused into a
+//! [`Chain`] (one body per movable joint, each rod joint's three revolute
+//! joints into one ball joint), with the extension's springs and shell.
 
+use super::extension::{self, extensions, ShellExt};
+use super::{Err, UrdfError};
 use crate::record::Cylinder;
 use crate::rig::chain::{Body, Chain, Joint, JointKind, RotorContact, Shape, ShellContact, Vec3};
-use crate::rig::Rig;
 use std::collections::HashMap;
-use std::fmt::Write as _;
 use std::path::Path;
-
-/// The extension's namespace.
-pub const NAMESPACE: &str = "https://github.com/drillsim/drillsim/blob/main/docs/urdf-extension.md";
-
-/// A refused URDF: the file, the element and what is wrong.
-#[derive(Debug, Clone, PartialEq)]
-pub struct UrdfError {
-    /// The file.
-    pub file: String,
-    /// The element (`link "rod_3"`, `joint "drive"`, `drillsim:shell`), or empty.
-    pub element: String,
-    /// What is wrong.
-    pub problem: String,
-}
-
-impl std::fmt::Display for UrdfError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        if self.element.is_empty() {
-            write!(f, "{}: {}", self.file, self.problem)
-        } else {
-            write!(f, "{}: {}: {}", self.file, self.element, self.problem)
-        }
-    }
-}
-
-impl std::error::Error for UrdfError {}
-
-fn inertia_xml(ixx: f64, iyy: f64, izz: f64) -> String {
-    format!("<inertia ixx=\"{ixx}\" ixy=\"0\" ixz=\"0\" iyy=\"{iyy}\" iyz=\"0\" izz=\"{izz}\"/>")
-}
-
-/// Writes a rig as URDF text (the layout and extension in the module docs).
-pub fn write(rig: &Rig) -> String {
-    let n = rig.rod.segments.max(1);
-    let l = rig.rod.length;
-    let dl = l / n as f64;
-    let r_rod = 0.5 * rig.rod.diameter;
-    let m_per_len = rig.rod_mass() / l;
-    let ei = rig.ei();
-    let gj = rig.gj();
-    // Uniform rest curvature that puts the free end rho0 along +x.
-    let kappa = 2.0 * rig.rod.rho0 / (l * l);
-    let mut s = String::new();
-    let w = &mut s;
-    let _ = writeln!(w, "<?xml version=\"1.0\"?>");
-    let _ = writeln!(
-        w,
-        "<!-- {name}: drill-string rig written by drillsim {v}. Rod: {n} segments, \
-         joints at the segment mid-points, EI = {ei} N m^2, GJ = {gj} N m^2. \
-         Springs and the shell contact are in the drillsim extension elements. -->",
-        name = rig.name,
-        v = env!("CARGO_PKG_VERSION"),
-    );
-    let _ = writeln!(
-        w,
-        "<robot name=\"{}\" xmlns:drillsim=\"{NAMESPACE}\">",
-        rig.name
-    );
-    let _ = writeln!(w, "  <link name=\"world\"/>");
-    // Top disc.
-    let td = &rig.top_disc;
-    let rt = 0.5 * td.diameter;
-    let ixx = 0.5 * td.inertia + td.mass * td.thickness * td.thickness / 12.0;
-    let cyl = |r: f64, len: f64, z: f64| {
-        format!(
-            "<origin xyz=\"0 0 {z}\" rpy=\"0 0 0\"/><geometry><cylinder radius=\"{r}\" length=\"{len}\"/></geometry>"
-        )
-    };
-    let _ = writeln!(
-        w,
-        "  <link name=\"top_disc\">\n    <inertial><origin xyz=\"0 0 {z}\" rpy=\"0 0 0\"/><mass value=\"{m}\"/>{i}</inertial>\n    <visual>{g}</visual>\n    <collision>{g}</collision>\n  </link>",
-        z = 0.5 * td.thickness,
-        m = td.mass,
-        i = inertia_xml(ixx, ixx, td.inertia),
-        g = cyl(rt, td.thickness, 0.5 * td.thickness),
-    );
-    let _ = writeln!(
-        w,
-        "  <joint name=\"drive\" type=\"continuous\">\n    <parent link=\"world\"/><child link=\"top_disc\"/>\n    <origin xyz=\"0 0 0\" rpy=\"0 0 0\"/><axis xyz=\"0 0 1\"/>\n  </joint>"
-    );
-    // Rod segments: rod_0 and rod_N are halves.
-    let segment = |w: &mut String, name: &str, len: f64| {
-        let m = m_per_len * len;
-        let izz = 0.5 * m * r_rod * r_rod;
-        let ixx = m * (3.0 * r_rod * r_rod + len * len) / 12.0;
-        let _ = writeln!(
-            w,
-            "  <link name=\"{name}\">\n    <inertial><origin xyz=\"0 0 {z}\" rpy=\"0 0 0\"/><mass value=\"{m}\"/>{i}</inertial>\n    <visual>{g}</visual>\n    <collision>{g}</collision>\n  </link>",
-            z = -0.5 * len,
-            i = inertia_xml(ixx, ixx, izz),
-            g = cyl(r_rod, len, -0.5 * len),
-        );
-    };
-    segment(w, "rod_0", 0.5 * dl);
-    let _ = writeln!(
-        w,
-        "  <joint name=\"rod_0_clamp\" type=\"fixed\">\n    <parent link=\"top_disc\"/><child link=\"rod_0\"/>\n    <origin xyz=\"0 0 0\" rpy=\"0 0 0\"/>\n  </joint>"
-    );
-    let mut springs = String::new();
-    for j in 1..=n {
-        let parent = format!("rod_{}", j - 1);
-        let dz = if j == 1 { -0.5 * dl } else { -dl };
-        let axes = [
-            ("x", "1 0 0", ei / dl, 0.0, rig.rod.bending_damping),
-            ("y", "0 1 0", ei / dl, -kappa * dl, rig.rod.bending_damping),
-            ("z", "0 0 1", gj / dl, 0.0, rig.rod.torsion_damping),
-        ];
-        for (a, (axis, xyz, k, rest, c)) in axes.iter().enumerate() {
-            let from = if a == 0 {
-                parent.clone()
-            } else {
-                format!("rod_{j}_{}_link", axes[a - 1].0)
-            };
-            let to = if a == 2 {
-                format!("rod_{j}")
-            } else {
-                format!("rod_{j}_{axis}_link")
-            };
-            if a < 2 {
-                let _ = writeln!(w, "  <link name=\"{to}\"/>");
-            }
-            let z = if a == 0 { dz } else { 0.0 };
-            let _ = writeln!(
-                w,
-                "  <joint name=\"rod_{j}_{axis}\" type=\"continuous\">\n    <parent link=\"{from}\"/><child link=\"{to}\"/>\n    <origin xyz=\"0 0 {z}\" rpy=\"0 0 0\"/><axis xyz=\"{xyz}\"/>\n    <dynamics damping=\"{c}\" friction=\"0\"/>\n  </joint>"
-            );
-            let _ = writeln!(
-                springs,
-                "  <drillsim:spring joint=\"rod_{j}_{axis}\" stiffness=\"{k}\" rest=\"{rest}\"/>"
-            );
-        }
-        segment(w, &format!("rod_{j}"), if j == n { 0.5 * dl } else { dl });
-    }
-    // Bottom disc and imbalance.
-    let bd = &rig.bottom_disc;
-    let rb = 0.5 * bd.diameter;
-    let ixx = 0.5 * bd.inertia + bd.mass * bd.thickness * bd.thickness / 12.0;
-    let _ = writeln!(
-        w,
-        "  <link name=\"bottom_disc\">\n    <inertial><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/><mass value=\"{m}\"/>{i}</inertial>\n    <visual>{g}</visual>\n    <collision>{g}</collision>\n  </link>",
-        m = bd.mass,
-        i = inertia_xml(ixx, ixx, bd.inertia),
-        g = cyl(rb, bd.thickness, 0.0),
-    );
-    let _ = writeln!(
-        w,
-        "  <joint name=\"bottom_disc_clamp\" type=\"fixed\">\n    <parent link=\"rod_{n}\"/><child link=\"bottom_disc\"/>\n    <origin xyz=\"0 0 {z}\" rpy=\"0 0 0\"/>\n  </joint>",
-        z = -0.5 * dl
-    );
-    let im = &rig.imbalance;
-    let _ = writeln!(
-        w,
-        "  <link name=\"imbalance\">\n    <inertial><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/><mass value=\"{m}\"/>{i}</inertial>\n    <visual><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/><geometry><sphere radius=\"0.005\"/></geometry></visual>\n  </link>",
-        m = im.mass,
-        i = inertia_xml(0.0, 0.0, 0.0),
-    );
-    let _ = writeln!(
-        w,
-        "  <joint name=\"imbalance_mount\" type=\"fixed\">\n    <parent link=\"bottom_disc\"/><child link=\"imbalance\"/>\n    <origin xyz=\"{e} 0 {z}\" rpy=\"0 0 0\"/>\n  </joint>",
-        e = im.radius,
-        z = 0.5 * bd.thickness,
-    );
-    // Shell.
-    let sh = &rig.shell;
-    let _ = writeln!(w, "  <link name=\"shell\"/>");
-    let _ = writeln!(
-        w,
-        "  <joint name=\"shell_mount\" type=\"fixed\">\n    <parent link=\"world\"/><child link=\"shell\"/>\n    <origin xyz=\"0 0 {z}\" rpy=\"0 0 0\"/>\n  </joint>",
-        z = -l
-    );
-    let _ = writeln!(
-        w,
-        "  <drillsim:shell link=\"shell\" inner_diameter=\"{}\" wall=\"{}\" length=\"{}\" contact_stiffness=\"{}\" contact_damping=\"{}\"/>",
-        sh.inner_diameter, sh.wall, sh.length, sh.contact_stiffness, sh.contact_damping
-    );
-    s.push_str(&springs);
-    s.push_str("</robot>\n");
-    s
-}
 
 /// A rigid transform: rotation matrix and translation.
 #[derive(Debug, Clone, Copy)]
@@ -321,40 +114,6 @@ pub fn read(path: &Path) -> Result<Chain, UrdfError> {
     read_str(&text, &file)
 }
 
-/// An extension element: its local name and attributes.
-type Extension = (String, HashMap<String, String>);
-
-/// The `drillsim:` extension elements of a URDF text.
-fn extensions(text: &str) -> Result<Vec<Extension>, String> {
-    use quick_xml::events::Event;
-    let mut reader = quick_xml::Reader::from_str(text);
-    let mut out = Vec::new();
-    loop {
-        match reader.read_event() {
-            Ok(Event::Start(e)) | Ok(Event::Empty(e)) => {
-                let name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
-                if let Some(local) = name.strip_prefix("drillsim:") {
-                    let mut attrs = HashMap::new();
-                    for a in e.attributes() {
-                        let a = a.map_err(|err| format!("{name}: bad attribute: {err}"))?;
-                        let k = String::from_utf8_lossy(a.key.as_ref()).into_owned();
-                        let v = a
-                            .unescape_value()
-                            .map_err(|err| format!("{name}: bad attribute {k}: {err}"))?
-                            .into_owned();
-                        attrs.insert(k, v);
-                    }
-                    out.push((local.to_string(), attrs));
-                }
-            }
-            Ok(Event::Eof) => break,
-            Ok(_) => {}
-            Err(e) => return Err(format!("not well-formed XML: {e}")),
-        }
-    }
-    Ok(out)
-}
-
 /// Reads URDF text into a chain; `file` names it in errors.
 pub fn read_str(text: &str, file: &str) -> Result<Chain, UrdfError> {
     let err = |element: &str, problem: String| UrdfError {
@@ -365,84 +124,31 @@ pub fn read_str(text: &str, file: &str) -> Result<Chain, UrdfError> {
     let robot = urdf_rs::read_from_string(text)
         .map_err(|e| err("", format!("does not parse as URDF: {e}")))?;
     let ext = extensions(text).map_err(|e| err("", e))?;
+    let (springs, shell_ext) = extension::values(&ext, &err)?;
+    let (links, children) = tree(&robot, &err)?;
+    let (bodies, joints, link_body) = fuse(&links, &children, &springs, &err)?;
+    let (out_bodies, out_joints, new_index) = in_chain_order(&bodies, joints, &err)?;
+    with_contacts(
+        &robot,
+        &links,
+        &link_body,
+        out_bodies,
+        out_joints,
+        &new_index,
+        shell_ext,
+        &err,
+    )
+}
 
-    // Extension elements.
-    let num = |elem: &str, attrs: &HashMap<String, String>, key: &str| -> Result<f64, UrdfError> {
-        let v = attrs
-            .get(key)
-            .ok_or_else(|| err(elem, format!("missing attribute `{key}`")))?;
-        v.trim()
-            .parse::<f64>()
-            .ok()
-            .filter(|x| x.is_finite())
-            .ok_or_else(|| {
-                err(
-                    elem,
-                    format!("attribute `{key}` = \"{v}\" is not a finite number"),
-                )
-            })
-    };
-    let mut springs: HashMap<String, (f64, f64)> = HashMap::new();
-    let mut shell_ext = None;
-    for (name, attrs) in &ext {
-        match name.as_str() {
-            "spring" => {
-                let joint = attrs
-                    .get("joint")
-                    .ok_or_else(|| err("drillsim:spring", "missing attribute `joint`".into()))?;
-                let elem = format!("drillsim:spring for joint \"{joint}\"");
-                let k = num(&elem, attrs, "stiffness")?;
-                let rest = match attrs.get("rest") {
-                    Some(_) => num(&elem, attrs, "rest")?,
-                    None => 0.0,
-                };
-                if k <= 0.0 {
-                    return Err(err(
-                        &elem,
-                        format!("a spring without stiffness (stiffness = {k}): it must be > 0"),
-                    ));
-                }
-                springs.insert(joint.clone(), (k, rest));
-            }
-            "shell" => {
-                let elem = "drillsim:shell";
-                let link = attrs
-                    .get("link")
-                    .cloned()
-                    .ok_or_else(|| err(elem, "missing attribute `link`".into()))?;
-                let d = num(elem, attrs, "inner_diameter")?;
-                let wall = num(elem, attrs, "wall")?;
-                let len = num(elem, attrs, "length")?;
-                let k = num(elem, attrs, "contact_stiffness")?;
-                let c = match attrs.get("contact_damping") {
-                    Some(_) => num(elem, attrs, "contact_damping")?,
-                    None => 0.0,
-                };
-                for (key, v) in [
-                    ("inner_diameter", d),
-                    ("wall", wall),
-                    ("length", len),
-                    ("contact_stiffness", k),
-                ] {
-                    if v <= 0.0 {
-                        return Err(err(elem, format!("`{key}` = {v} must be > 0")));
-                    }
-                }
-                if c < 0.0 {
-                    return Err(err(elem, format!("`contact_damping` = {c} must be >= 0")));
-                }
-                shell_ext = Some((link, d, wall, len, k, c));
-            }
-            other => {
-                return Err(err(
-                    &format!("drillsim:{other}"),
-                    "unknown extension element (known: drillsim:spring, drillsim:shell)".into(),
-                ))
-            }
-        }
-    }
+/// The links by name and, per link, its parent joint and child joints;
+/// checks that the joints form one tree rooted at `world` with the links the
+/// rig needs.
+type Tree<'a> = (
+    HashMap<&'a str, &'a urdf_rs::Link>,
+    HashMap<&'a str, Vec<&'a urdf_rs::Joint>>,
+);
 
-    // The tree.
+fn tree<'a>(robot: &'a urdf_rs::Robot, err: Err<'_>) -> Result<Tree<'a>, UrdfError> {
     let links: HashMap<&str, &urdf_rs::Link> =
         robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
     let mut parent_of: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
@@ -523,7 +229,23 @@ pub fn read_str(text: &str, file: &str) -> Result<Chain, UrdfError> {
         ));
     }
 
-    // Fuse: walk the tree, one body per movable joint.
+    Ok((links, children))
+}
+
+/// A fused body: its name (the last link), mass properties, shapes.
+type FusedBody = (String, MassAcc, Vec<Shape>);
+
+/// Where each link went: its body (`None`: fixed to `world`) and frame in it.
+type LinkBodies<'a> = HashMap<&'a str, (Option<usize>, Frame)>;
+
+/// Walks the tree from `world`, fusing links joined by fixed joints into one
+/// body per movable joint.
+fn fuse<'a>(
+    links: &HashMap<&'a str, &'a urdf_rs::Link>,
+    children: &HashMap<&'a str, Vec<&'a urdf_rs::Joint>>,
+    springs: &HashMap<String, (f64, f64)>,
+    err: Err<'_>,
+) -> Result<(Vec<FusedBody>, Vec<Joint>, LinkBodies<'a>), UrdfError> {
     struct Pending<'a> {
         link: &'a str,
         frame: Frame,
@@ -537,8 +259,6 @@ pub fn read_str(text: &str, file: &str) -> Result<Chain, UrdfError> {
         frame: Frame::IDENTITY,
         body: None,
     }];
-    let is_massless = |l: &urdf_rs::Link| l.inertial.mass.value == 0.0;
-    let axis_of = |j: &urdf_rs::Joint| j.axis.xyz.0;
     while let Some(Pending { link, frame, body }) = stack.pop() {
         link_body.insert(link, (body, frame));
         let l = links[link];
@@ -595,94 +315,9 @@ pub fn read_str(text: &str, file: &str) -> Result<Chain, UrdfError> {
                                 .into(),
                         ));
                     }
-                    // Collect a run of revolute joints through massless links.
-                    let mut run = vec![*j];
-                    let mut end = j.child.link.as_str();
-                    while run.len() < 3 && is_massless(links[end]) {
-                        let next = children.get(end).map(|v| v.as_slice()).unwrap_or(&[]);
-                        match next {
-                            [n] if matches!(
-                                n.joint_type,
-                                urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous
-                            ) =>
-                            {
-                                if n.origin
-                                    .xyz
-                                    .0
-                                    .iter()
-                                    .chain(n.origin.rpy.0.iter())
-                                    .any(|x| *x != 0.0)
-                                {
-                                    return Err(err(
-                                        &format!("joint \"{}\"", n.name),
-                                        "the joints of one rod joint must sit at one point (origin 0 0 0, rpy 0 0 0)".into(),
-                                    ));
-                                }
-                                run.push(*n);
-                                end = n.child.link.as_str();
-                            }
-                            _ => break,
-                        }
-                    }
+                    let (end, kind) = rod_joint(j, body, &elem, &links, &children, &springs, err)?;
                     let child_body = bodies.len();
                     bodies.push((end.to_string(), MassAcc::default(), Vec::new()));
-                    let kind = if body.is_none() && run.len() == 1 {
-                        if j.name != "drive" || j.child.link != "top_disc" {
-                            return Err(err(
-                                &elem,
-                                "the only movable joint on `world` must be `drive`, to `top_disc`"
-                                    .into(),
-                            ));
-                        }
-                        JointKind::Drive {
-                            axis: axis_of(j),
-                            damping: j.dynamics.as_ref().map(|d| d.damping).unwrap_or(0.0),
-                        }
-                    } else if run.len() == 3 {
-                        let want = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-                        let mut stiffness = [0.0; 3];
-                        let mut rest = [0.0; 3];
-                        let mut damping = [0.0; 3];
-                        for (a, jj) in run.iter().enumerate() {
-                            if axis_of(jj) != want[a] {
-                                return Err(err(
-                                    &format!("joint \"{}\"", jj.name),
-                                    format!(
-                                        "axis {:?}: a rod joint's three revolute joints must turn about x, y, z in that order",
-                                        axis_of(jj)
-                                    ),
-                                ));
-                            }
-                            let (k, r) = springs.get(&jj.name).copied().ok_or_else(|| {
-                                err(
-                                    &format!("joint \"{}\"", jj.name),
-                                    "a rod joint without a spring: add <drillsim:spring joint=... stiffness=.../>".into(),
-                                )
-                            })?;
-                            stiffness[a] = k;
-                            rest[a] = r;
-                            damping[a] = jj.dynamics.as_ref().map(|d| d.damping).unwrap_or(0.0);
-                            if damping[a] < 0.0 {
-                                return Err(err(
-                                    &format!("joint \"{}\"", jj.name),
-                                    format!("negative damping {}", damping[a]),
-                                ));
-                            }
-                        }
-                        JointKind::Ball {
-                            stiffness,
-                            rest,
-                            damping,
-                        }
-                    } else {
-                        return Err(err(
-                            &elem,
-                            format!(
-                                "a rod joint must be three revolute joints about x, y, z at one point, joined by massless links (found a run of {})",
-                                run.len()
-                            ),
-                        ));
-                    };
                     joints.push(Joint {
                         name: j.name.clone(),
                         parent: body,
@@ -709,7 +344,122 @@ pub fn read_str(text: &str, file: &str) -> Result<Chain, UrdfError> {
         }
     }
 
-    // A chain: each body has one movable parent and at most one movable child.
+    Ok((bodies, joints, link_body))
+}
+
+/// The movable joint `j` (on the body `body`, `None`: on `world`): the drive,
+/// or a rod joint (three revolute joints about x, y, z at one point through
+/// massless links, fused into a ball joint with its springs). Returns the
+/// link the joint ends at and the joint's kind.
+#[allow(clippy::too_many_arguments)]
+fn rod_joint<'a>(
+    j: &'a urdf_rs::Joint,
+    body: Option<usize>,
+    elem: &str,
+    links: &HashMap<&'a str, &'a urdf_rs::Link>,
+    children: &HashMap<&'a str, Vec<&'a urdf_rs::Joint>>,
+    springs: &HashMap<String, (f64, f64)>,
+    err: Err<'_>,
+) -> Result<(&'a str, JointKind), UrdfError> {
+    let is_massless = |l: &urdf_rs::Link| l.inertial.mass.value == 0.0;
+    let axis_of = |j: &urdf_rs::Joint| j.axis.xyz.0;
+    // Collect a run of revolute joints through massless links.
+    let mut run = vec![j];
+    let mut end = j.child.link.as_str();
+    while run.len() < 3 && is_massless(links[end]) {
+        let next = children.get(end).map(|v| v.as_slice()).unwrap_or(&[]);
+        match next {
+            [n] if matches!(
+                n.joint_type,
+                urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous
+            ) =>
+            {
+                if n.origin
+                    .xyz
+                    .0
+                    .iter()
+                    .chain(n.origin.rpy.0.iter())
+                    .any(|x| *x != 0.0)
+                {
+                    return Err(err(
+                        &format!("joint \"{}\"", n.name),
+                        "the joints of one rod joint must sit at one point (origin 0 0 0, rpy 0 0 0)".into(),
+                    ));
+                }
+                run.push(*n);
+                end = n.child.link.as_str();
+            }
+            _ => break,
+        }
+    }
+    let kind = if body.is_none() && run.len() == 1 {
+        if j.name != "drive" || j.child.link != "top_disc" {
+            return Err(err(
+                elem,
+                "the only movable joint on `world` must be `drive`, to `top_disc`"
+                    .into(),
+            ));
+        }
+        JointKind::Drive {
+            axis: axis_of(j),
+            damping: j.dynamics.as_ref().map(|d| d.damping).unwrap_or(0.0),
+        }
+    } else if run.len() == 3 {
+        let want = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let mut stiffness = [0.0; 3];
+        let mut rest = [0.0; 3];
+        let mut damping = [0.0; 3];
+        for (a, jj) in run.iter().enumerate() {
+            if axis_of(jj) != want[a] {
+                return Err(err(
+                    &format!("joint \"{}\"", jj.name),
+                    format!(
+                        "axis {:?}: a rod joint's three revolute joints must turn about x, y, z in that order",
+                        axis_of(jj)
+                    ),
+                ));
+            }
+            let (k, r) = springs.get(&jj.name).copied().ok_or_else(|| {
+                err(
+                    &format!("joint \"{}\"", jj.name),
+                    "a rod joint without a spring: add <drillsim:spring joint=... stiffness=.../>".into(),
+                )
+            })?;
+            stiffness[a] = k;
+            rest[a] = r;
+            damping[a] = jj.dynamics.as_ref().map(|d| d.damping).unwrap_or(0.0);
+            if damping[a] < 0.0 {
+                return Err(err(
+                    &format!("joint \"{}\"", jj.name),
+                    format!("negative damping {}", damping[a]),
+                ));
+            }
+        }
+        JointKind::Ball {
+            stiffness,
+            rest,
+            damping,
+        }
+    } else {
+        return Err(err(
+            elem,
+            format!(
+                "a rod joint must be three revolute joints about x, y, z at one point, joined by massless links (found a run of {})",
+                run.len()
+            ),
+        ));
+    };
+    Ok((end, kind))
+}
+
+/// The bodies and joints in chain order (the walk may not visit them in
+/// order), checked to be one chain from the drive; also the map from the
+/// walk's body indices to the chain's.
+fn in_chain_order(
+    bodies: &[FusedBody],
+    joints: Vec<Joint>,
+    err: Err<'_>,
+) -> Result<(Vec<Body>, Vec<Joint>, Vec<usize>), UrdfError> {
     let mut has_child = vec![false; bodies.len()];
     for j in &joints {
         if let Some(p) = j.parent {
@@ -776,7 +526,21 @@ pub fn read_str(text: &str, file: &str) -> Result<Chain, UrdfError> {
         ));
     }
 
-    // Rotor, imbalance, shell.
+    Ok((out_bodies, out_joints, new_index))
+}
+
+/// The chain with its rotor, imbalance and shell contact.
+#[allow(clippy::too_many_arguments)]
+fn with_contacts(
+    robot: &urdf_rs::Robot,
+    links: &HashMap<&str, &urdf_rs::Link>,
+    link_body: &LinkBodies<'_>,
+    out_bodies: Vec<Body>,
+    out_joints: Vec<Joint>,
+    new_index: &[usize],
+    shell_ext: Option<ShellExt>,
+    err: Err<'_>,
+) -> Result<Chain, UrdfError> {
     let (rb, rframe) = link_body["bottom_disc"];
     let rotor_body = rb.map(|b| new_index[b]).ok_or_else(|| {
         err(
@@ -858,64 +622,4 @@ pub fn read_str(text: &str, file: &str) -> Result<Chain, UrdfError> {
         imbalance,
     };
     Ok(chain)
-}
-
-/// The chain of a rig (writes its URDF and reads it back: one code path).
-pub fn chain_of(rig: &Rig) -> Chain {
-    read_str(&write(rig), &format!("<rig {}>", rig.name)).expect("a written rig reads back")
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn written_rig_reads_back_with_its_masses_and_stiffnesses() {
-        let rig = Rig::lab();
-        let c = chain_of(&rig);
-        let n = rig.rod.segments;
-        assert_eq!(c.bodies.len(), n + 1);
-        assert_eq!(c.joints.len(), n + 1);
-        let total = rig.top_disc.mass + rig.rod_mass() + rig.hanging_mass();
-        assert!((c.mass() - total).abs() < 1e-12 * total);
-        let dl = rig.rod.length / n as f64;
-        for j in &c.joints[1..] {
-            match j.kind {
-                JointKind::Ball { stiffness, .. } => {
-                    assert!((stiffness[0] - rig.ei() / dl).abs() < 1e-9);
-                    assert!((stiffness[2] - rig.gj() / dl).abs() < 1e-9);
-                }
-                _ => panic!("rod joint is not a ball joint"),
-            }
-        }
-        // The rotor sits at the rod's end, at the shell's height.
-        let o = c.rest_origins();
-        let z = o[c.rotor.body][2] + c.rotor.centre[2];
-        assert!((z + rig.rod.length).abs() < 1e-12, "{z}");
-        assert!((c.shell.z - z).abs() < 1e-12);
-        // The imbalance moves the rotor body's centre of mass off the axis.
-        let b = &c.bodies[c.rotor.body];
-        let expect = rig.imbalance.mass * rig.imbalance.radius / b.mass;
-        assert!((b.com[0] - expect).abs() < 1e-12);
-    }
-
-    #[test]
-    fn refuses_what_the_rig_needs() {
-        let good = write(&Rig::lab());
-        let cases = [
-            (good.replace("<link name=\"shell\"/>", ""), "shell"),
-            (
-                good.replace(
-                    "joint=\"rod_1_x\" stiffness=\"",
-                    "joint=\"rod_1_x\" stiffness=\"-",
-                ),
-                "without stiffness",
-            ),
-            (good.replace("<robot", "<robt"), "parse"),
-        ];
-        for (text, want) in cases.iter() {
-            let e = read_str(text, "x.urdf").unwrap_err();
-            assert!(e.to_string().contains(want), "{e}");
-        }
-    }
 }
