@@ -17,6 +17,8 @@
 //!   interface; [`sink`]: CSV, summary, frames, Rerun.
 //! - [`analysis`], [`sweep`], [`validate`], [`reduce`], [`plot`]: what is
 //!   built from records; [`run`]: scenario -> engine -> sinks.
+#![deny(missing_docs)]
+
 pub mod analysis;
 pub mod bench;
 pub mod cli;

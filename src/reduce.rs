@@ -79,14 +79,13 @@ fn damped(chain: &Chain) -> Chain {
 }
 
 fn frictionless(chain: &Chain) -> ContactLaw {
-    ContactLaw {
-        k_p: chain.shell.stiffness,
-        c_p: 0.0,
-        friction: FrictionLaw::Switch {
+    chain.contact_law(
+        0.0,
+        FrictionLaw::Switch {
             mu_s: 0.0,
             mu_k: 0.0,
         },
-    }
+    )
 }
 
 /// The rig with its top disc held still and a frictionless shell: the
@@ -426,14 +425,13 @@ pub fn impact_on(chain: &Chain, dt: f64, speed: f64) -> Impact {
         gravity: false,
         ..RapierSettings::default()
     };
-    let law = ContactLaw {
-        k_p: chain.shell.stiffness,
-        c_p: 0.0,
-        friction: FrictionLaw::Switch {
+    let law = chain.contact_law(
+        0.0,
+        FrictionLaw::Switch {
             mu_s: 0.0,
             mu_k: 0.0,
         },
-    };
+    );
     let mut sim = RigSim::new(chain, law, Drive::constant_speed(0.0), settings);
     let clearance = chain.shell.inner_radius - chain.rotor.radius;
     sim.displace_rotor(clearance - 5e-4, 0.0);
@@ -463,7 +461,7 @@ pub fn impact_on(chain: &Chain, dt: f64, speed: f64) -> Impact {
     Impact {
         dt,
         duration,
-        expected: std::f64::consts::PI * (m / chain.shell.stiffness).sqrt(),
+        expected: std::f64::consts::PI * (m / chain.shell.k_p).sqrt(),
         effective_mass: m,
         restitution: -sim.rotor_centre_velocity().x / v_in,
     }

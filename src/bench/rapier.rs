@@ -34,7 +34,7 @@ pub fn step_cost(segments: usize, contact: bool, dt: f64, steps: usize, reps: us
     let mut rig = Rig::lab();
     rig.rod.segments = segments;
     let law = ContactLaw {
-        k_p: rig.shell.contact_stiffness,
+        k_p: rig.shell.k_p,
         c_p: 0.0,
         friction: FrictionLaw::Switch {
             mu_s: 0.36,

@@ -69,6 +69,14 @@ impl Drive {
         }
     }
 
+    /// The mean acceleration over the step of length `dt` ending at `t`:
+    /// `(omega(t) - omega(t - dt)) / dt` (what the rig's fixed-step drive
+    /// torque uses; across the ramp's end it differs from
+    /// [`Drive::acceleration`], so the rig keeps it for unchanged outputs).
+    pub fn step_acceleration(&self, t: f64, dt: f64) -> f64 {
+        (self.speed(t).unwrap_or(0.0) - self.speed(t - dt).unwrap_or(0.0)) / dt
+    }
+
     /// The end of the speed ramp \[s\], if the drive has one.
     pub fn ramp_end(&self) -> Option<f64> {
         match *self {

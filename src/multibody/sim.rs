@@ -499,9 +499,7 @@ impl RigSim {
                     _ => (0.0, 0.0, 0.0),
                 };
                 let i1 = self.chain.bodies[0].inertia[2][2];
-                let acc = (self.drive.speed(self.t).unwrap_or(0.0)
-                    - self.drive.speed(self.t - self.settings.dt).unwrap_or(0.0))
-                    / self.settings.dt;
+                let acc = self.drive.step_acceleration(self.t, self.settings.dt);
                 -(k * (th.z - rest) + c * v) + i1 * acc
             }
         }

@@ -85,8 +85,8 @@ pub struct ShellContact {
     pub length: f64,
     /// Height of the shell's centre in the world frame \[m\].
     pub z: f64,
-    /// Radial contact stiffness \[N/m\].
-    pub stiffness: f64,
+    /// Radial contact stiffness K_p \[N/m\].
+    pub k_p: f64,
     /// Radial contact damping \[N s/m\].
     pub damping: f64,
 }
@@ -266,13 +266,27 @@ impl Chain {
             k_r: k,
             k_t: k,
             k_tor: self.torsional_stiffness(),
-            k_p: self.shell.stiffness,
+            k_p: self.shell.k_p,
             shell_diameter: 2.0 * self.shell.inner_radius,
             rotor_diameter: 2.0 * self.rotor.radius,
             rho0: self.rest_offset(),
             c_r: 0.0,
             c_t: 0.0,
             c_tor: 0.0,
+        }
+    }
+
+    /// The contact law at this chain's shell: its K_p, damping `c_p`
+    /// \[N s/m\] and `friction`.
+    pub fn contact_law(
+        &self,
+        c_p: f64,
+        friction: crate::model::contact::FrictionLaw,
+    ) -> crate::model::contact::ContactLaw {
+        crate::model::contact::ContactLaw {
+            k_p: self.shell.k_p,
+            c_p,
+            friction,
         }
     }
 }

@@ -97,8 +97,9 @@ pub struct Shell {
     pub wall: f64,
     /// Length along the axis (drawing only) \[m\].
     pub length: f64,
-    /// Radial contact stiffness K_p \[N/m\].
-    pub contact_stiffness: f64,
+    /// Radial contact stiffness K_p \[N/m\] (`contact_stiffness` in the file).
+    #[serde(rename = "contact_stiffness")]
+    pub k_p: f64,
     /// Radial contact damping \[N s/m\].
     #[serde(default)]
     pub contact_damping: f64,
@@ -169,7 +170,7 @@ impl Rig {
                 inner_diameter: 0.191,
                 wall: 5.08e-3,
                 length: 0.06,
-                contact_stiffness: 2.7e5,
+                k_p: 2.7e5,
                 contact_damping: 0.0,
             },
         }
@@ -235,7 +236,7 @@ impl Rig {
             k_r: k,
             k_t: k,
             k_tor: self.torsional_stiffness(),
-            k_p: self.shell.contact_stiffness,
+            k_p: self.shell.k_p,
             shell_diameter: self.shell.inner_diameter,
             rotor_diameter: self.bottom_disc.diameter,
             rho0: self.rod.rho0,
@@ -264,7 +265,7 @@ impl Rig {
             ("shell.inner_diameter", self.shell.inner_diameter),
             ("shell.wall", self.shell.wall),
             ("shell.length", self.shell.length),
-            ("shell.contact_stiffness", self.shell.contact_stiffness),
+            ("shell.contact_stiffness", self.shell.k_p),
         ];
         for (k, v) in pos {
             if !(v.is_finite() && v > 0.0) {

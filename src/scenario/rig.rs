@@ -373,7 +373,7 @@ pub(super) fn finish(
                 })?;
             }
             if let Some(k) = k_p {
-                chain.shell.stiffness = k;
+                chain.shell.k_p = k;
             }
             let p = chain.rom_params();
             let setup = RigSetup {

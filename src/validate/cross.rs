@@ -142,11 +142,7 @@ pub fn backward_whirl_runs(
     // first impact's bounce dies out: undamped, the ROM bounces on its contact
     // spring for good, while the rig loses a little to its rod.
     let c_p = 40.0;
-    let law = ContactLaw {
-        k_p: chain.shell.stiffness,
-        c_p,
-        friction: FrictionLaw::Switch { mu_s, mu_k },
-    };
+    let law = chain.contact_law(c_p, FrictionLaw::Switch { mu_s, mu_k });
     let rig = run_rig(chain, law, omega, duration, true, |sim| {
         sim.displace_rotor(rho, 0.0);
         sim.give_rotor_velocity(0.0, w_whirl * rho);
@@ -606,48 +602,59 @@ pub fn checks(fast: bool, outputs: Option<&Path>, progress: &mut dyn FnMut(&str)
             "no-gravity-matched-restitution",
             &format!("{n}; {matched}"),
         ));
-        // Without gravity: with it, the imbalance's weight tilts the hanging
-        // disc (a moment m_b g e, rotating with the rotor) and moves its
-        // centre about 1 mm away from the imbalance, which cancels most of
-        // the centrifugal response at 40 rpm; the ROMs have no such term.
-        progress("cross: no contact, 20 s at 40 rpm, no gravity, rig and rom.exact3 (identified without gravity)");
-        let omega = crate::model::drive::rpm(40.0);
-        let law = ContactLaw {
-            k_p: chain.shell.stiffness,
-            c_p: 0.0,
-            friction: FrictionLaw::Switch {
-                mu_s: 0.36,
-                mu_k: 0.3,
-            },
-        };
-        // The rig starts turning rigidly with the drive (its joint rates are
-        // relative), so the ROM starts with the rotor spinning at the drive speed.
-        let rig = run_rig(&chain, law, omega, 20.0, false, |_| {});
-        let rom = run_rom(&rom_text(&id0, 40.0, (0.36, 0.3), 0.0, 20.0, "rho = 1e-9"));
-        let n = rig.len().min(rom.len());
-        let pick = |s: &[Sample], f: fn(&Sample) -> f64| s[..n].iter().map(f).collect::<Vec<_>>();
-        let e_rho = nrms(&pick(&rom, |s| s.rho), &pick(&rig, |s| s.rho));
-        let e_tw = nrms(&pick(&rom, |s| s.twist()), &pick(&rig, |s| s.twist()));
-        out.push(Check::new(
-            SUITE,
-            "no-contact-rho-nrms",
-            "NRMS difference of rho(t) over 20 s, 40 rpm, no gravity",
-            e_rho,
-            0.1,
-            "the rig's rho(t)",
-            Tolerance::AtMost,
-            "the ROM's lateral mode is identified from the rig's (same stiffness and frequency within 0.3 %); the undamped starting transient of both beats against the synchronous response, so a frequency error of e drifts the phase by e omega t (0.13 rad over 20 s at 0.1 %)",
-        ));
-        out.push(Check::new(
-            SUITE,
-            "no-contact-twist-nrms",
-            "NRMS difference of the twist alpha - theta over 20 s, 40 rpm, no gravity",
-            e_tw,
-            0.1,
-            "the rig's twist",
-            Tolerance::AtMost,
-            "both start turning rigidly with the drive, so the twist is excited only through the imbalance, which couples the whirl to the spin; the ROM's torsion is one spring on a rigid disc, the rig's a chain of 8 with the disc's tilt: 10 % is what the identified parameters (0.3 %) and one mode should give",
-        ));
+        out.extend(no_contact_checks(&chain, &id0, progress));
     }
+    out
+}
+
+/// The engines without contact, 20 s at 40 rpm without gravity: rho(t) and
+/// the twist of the rig and of the ROM identified without gravity (`id0`).
+fn no_contact_checks(
+    chain: &crate::rig::chain::Chain,
+    id0: &crate::reduce::Identified,
+    progress: &mut dyn FnMut(&str),
+) -> Vec<Check> {
+    let mut out = Vec::new();
+    // Without gravity: with it, the imbalance's weight tilts the hanging
+    // disc (a moment m_b g e, rotating with the rotor) and moves its
+    // centre about 1 mm away from the imbalance, which cancels most of
+    // the centrifugal response at 40 rpm; the ROMs have no such term.
+    progress("cross: no contact, 20 s at 40 rpm, no gravity, rig and rom.exact3 (identified without gravity)");
+    let omega = crate::model::drive::rpm(40.0);
+    let law = chain.contact_law(
+        0.0,
+        FrictionLaw::Switch {
+            mu_s: 0.36,
+            mu_k: 0.3,
+        },
+    );
+    // The rig starts turning rigidly with the drive (its joint rates are
+    // relative), so the ROM starts with the rotor spinning at the drive speed.
+    let rig = run_rig(chain, law, omega, 20.0, false, |_| {});
+    let rom = run_rom(&rom_text(id0, 40.0, (0.36, 0.3), 0.0, 20.0, "rho = 1e-9"));
+    let n = rig.len().min(rom.len());
+    let pick = |s: &[Sample], f: fn(&Sample) -> f64| s[..n].iter().map(f).collect::<Vec<_>>();
+    let e_rho = nrms(&pick(&rom, |s| s.rho), &pick(&rig, |s| s.rho));
+    let e_tw = nrms(&pick(&rom, |s| s.twist()), &pick(&rig, |s| s.twist()));
+    out.push(Check::new(
+        SUITE,
+        "no-contact-rho-nrms",
+        "NRMS difference of rho(t) over 20 s, 40 rpm, no gravity",
+        e_rho,
+        0.1,
+        "the rig's rho(t)",
+        Tolerance::AtMost,
+        "the ROM's lateral mode is identified from the rig's (same stiffness and frequency within 0.3 %); the undamped starting transient of both beats against the synchronous response, so a frequency error of e drifts the phase by e omega t (0.13 rad over 20 s at 0.1 %)",
+    ));
+    out.push(Check::new(
+        SUITE,
+        "no-contact-twist-nrms",
+        "NRMS difference of the twist alpha - theta over 20 s, 40 rpm, no gravity",
+        e_tw,
+        0.1,
+        "the rig's twist",
+        Tolerance::AtMost,
+        "both start turning rigidly with the drive, so the twist is excited only through the imbalance, which couples the whirl to the spin; the ROM's torsion is one spring on a rigid disc, the rig's a chain of 8 with the disc's tilt: 10 % is what the identified parameters (0.3 %) and one mode should give",
+    ));
     out
 }

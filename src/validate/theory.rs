@@ -99,7 +99,7 @@ fn equilibrium_checks() -> Vec<Check> {
 
 fn rig_jeffcott(rig: &Rig, omega: f64, duration: f64) -> Vec<Sample> {
     let law = ContactLaw {
-        k_p: rig.shell.contact_stiffness,
+        k_p: rig.shell.k_p,
         c_p: 0.0,
         friction: FrictionLaw::Switch {
             mu_s: 0.3,
@@ -258,7 +258,7 @@ fn rolling_check(rig: &Rig) -> Check {
     let mut quiet = rig.clone();
     quiet.imbalance.mass = 0.0;
     let law = ContactLaw {
-        k_p: quiet.shell.contact_stiffness,
+        k_p: quiet.shell.k_p,
         c_p: 0.0,
         friction: FrictionLaw::Switch {
             mu_s: 1.5,

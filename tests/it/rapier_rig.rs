@@ -11,7 +11,7 @@ use rapier3d_f64::prelude::Vector;
 
 fn law(rig: &Rig, mu_s: f64, mu_k: f64) -> ContactLaw {
     ContactLaw {
-        k_p: rig.shell.contact_stiffness,
+        k_p: rig.shell.k_p,
         c_p: rig.shell.contact_damping,
         friction: FrictionLaw::Switch { mu_s, mu_k },
     }
@@ -238,7 +238,7 @@ fn static_contact_stiffness_is_kp() {
     // Force balance: the push is carried by the rod and the wall.
     let rod = chain.lateral_stiffness() * s.x;
     let k = (push - rod) / pen;
-    let kp = rig.shell.contact_stiffness;
+    let kp = rig.shell.k_p;
     eprintln!(
         "contact: penetration {pen:.4e} m, wall force {:.4} N (solver {:.4} N), K = {k:.5e} N/m vs K_p = {kp:e}, error {:+.3} %",
         push - rod,
@@ -255,7 +255,7 @@ fn elastic_impact_lasts_half_a_contact_period() {
     for dt in [2.5e-5, 1e-4] {
         let i = drillsim::reduce::impact(dt, 0.2);
         // Half the period of the contact spring on the effective mass.
-        let want = std::f64::consts::PI * (i.effective_mass / rig.shell.contact_stiffness).sqrt();
+        let want = std::f64::consts::PI * (i.effective_mass / rig.shell.k_p).sqrt();
         eprintln!(
             "impact at dt {dt:e}: {:.4} ms, pi sqrt(m_eff/K_p) = {:.4} ms (m_eff {:.4} kg), error {:+.2} %, COR {:.3}",
             i.duration * 1e3,

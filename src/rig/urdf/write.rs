@@ -151,10 +151,9 @@ pub fn write(rig: &Rig) -> String {
     let _ = writeln!(
         w,
         "  <drillsim:shell link=\"shell\" inner_diameter=\"{}\" wall=\"{}\" length=\"{}\" contact_stiffness=\"{}\" contact_damping=\"{}\"/>",
-        sh.inner_diameter, sh.wall, sh.length, sh.contact_stiffness, sh.contact_damping
+        sh.inner_diameter, sh.wall, sh.length, sh.k_p, sh.contact_damping
     );
     s.push_str(&springs);
     s.push_str("</robot>\n");
     s
 }
-
