@@ -3,20 +3,34 @@
 //! bumps, rolls and sticks against).
 //!
 //! ```text
-//! scenario.toml --> scenario::Scenario --+--> rom (Lagrangian models, event-located DOP853) --+
-//!                                        |                                                   +--> record::Sample stream --> sink (CSV, summary, frames, Rerun)
-//! models/*.urdf --> rig (Rig, Chain) ----+--> rapier (multibody + contact hook) -------------+                      \--> analysis (metrics, phase label, spectra)
-//!                                             contact (one law for both engines)                                        \--> sweep, validate, plot
+//! scenario.toml --> scenario::parse --> run::prepare (URDF, reduce) --> Scenario --+--> rom (Lagrangians, hybrid modes, events, DOP853) --+
+//! models/*.urdf --> rig (Rig, Chain, urdf) ------------------------------------------+--> multibody (Rapier + contact hook) --------------+
+//!                   model (params, contact law, drive): the value types both engines share                                                 |
+//!                                                                                                                                          v
+//!                   record::Sample stream --> sinks (sink: CSV, summary, frames, Rerun; plot) and analyses (analysis: metrics, phase label)
+//!                                             \--> run (run_into, run_to_dir, run_many) --> sweep --> validate, bench --> cli --> main.rs
 //! ```
 //!
-//! - [`scenario`]: what the user asked for, parsed and checked once.
-//! - [`rig`]: the physical rig, its URDF (writer and reader) and the
-//!   discretized [`rig::chain::Chain`] the multibody is built from.
-//! - [`rom`] and [`rapier`]: the engines; [`contact`]: the law they share.
-//! - [`record`]: the one sample type every engine emits, and the [`record::Sink`]
-//!   interface; [`sink`]: CSV, summary, frames, Rerun.
-//! - [`analysis`], [`sweep`], [`validate`], [`reduce`], [`plot`]: what is
-//!   built from records; [`run`]: scenario -> engine -> sinks.
+//! The modules in layers, lowest first (a module imports only from its own
+//! layer and the ones below; `tests/it/layers.rs` checks it, and that the
+//! files have no import cycle):
+//!
+//! 1. [`model`]: the lumped parameters, the contact law, the drive.
+//! 2. [`record`]: the one sample type every engine emits, the [`record::Sink`]
+//!    interface, run statistics and the output schedule.
+//! 3. [`analysis`] (pure functions of records) and [`rig`] (the physical
+//!    rig, its URDF writer and reader, the discretized [`rig::chain::Chain`]).
+//! 4. [`rom`] and [`multibody`]: the two engines.
+//! 5. [`sink`]: CSV, summary, frames, Rerun recordings (and the one atomic writer).
+//! 6. [`scenario`]: scenario files, parsed (only) and checked, one module per table.
+//! 7. [`plot`], [`reduce`] (ROM identification on the multibody, the impact
+//!    test), [`eigen`].
+//! 8. [`run`]: prepare a scenario (read its URDF, identify its ROM) and run
+//!    it into sinks; `drillsim run`'s loop.
+//! 9. [`sweep`]: grids of runs, parallel, resumable, with their figures.
+//! 10. [`validate`] and [`bench`]: the checks and the timings.
+//! 11. [`cli`]: the work of each subcommand (`src/main.rs` holds the clap
+//!     definitions and dispatches to it).
 #![deny(missing_docs)]
 
 pub mod analysis;

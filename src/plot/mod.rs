@@ -34,7 +34,9 @@ pub fn io_err<E: std::fmt::Display>(e: E) -> std::io::Error {
     std::io::Error::other(format!("plot: {e}"))
 }
 
-/// The temporary path a figure is drawn to, and its final path.
+/// The temporary path a figure is drawn to (`NAME.tmp.png`: the encoder
+/// takes the format from the extension), and its final path; the drawn
+/// figure is put in place with [`crate::sink::atomic::commit`].
 pub fn paths(dir: &Path, name: &str) -> (PathBuf, PathBuf) {
     (
         dir.join(format!("{name}.tmp.png")),

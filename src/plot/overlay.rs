@@ -64,5 +64,5 @@ pub fn overlay(
             .map_err(io_err)?;
         root.present().map_err(io_err)?;
     }
-    std::fs::rename(tmp, target)
+    crate::sink::atomic::commit(&tmp, &target)
 }

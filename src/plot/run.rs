@@ -93,7 +93,7 @@ pub fn orbit(dir: &Path, sc: &Scenario, samples: &[Sample]) -> std::io::Result<(
             .map_err(io_err)?;
         root.present().map_err(io_err)?;
     }
-    std::fs::rename(tmp, target)
+    crate::sink::atomic::commit(&tmp, &target)
 }
 
 /// `rho.png`.
@@ -132,7 +132,7 @@ pub fn rho(dir: &Path, sc: &Scenario, samples: &[Sample]) -> std::io::Result<()>
         .map_err(io_err)?;
         root.present().map_err(io_err)?;
     }
-    std::fs::rename(tmp, target)
+    crate::sink::atomic::commit(&tmp, &target)
 }
 
 /// `phase-portrait.png`.
@@ -163,7 +163,7 @@ pub fn portrait(dir: &Path, samples: &[Sample]) -> std::io::Result<()> {
         .map_err(io_err)?;
         root.present().map_err(io_err)?;
     }
-    std::fs::rename(tmp, target)
+    crate::sink::atomic::commit(&tmp, &target)
 }
 
 /// `spectra.png`.
@@ -245,5 +245,5 @@ pub fn spectra(dir: &Path, sc: &Scenario, samples: &[Sample]) -> std::io::Result
             .map_err(io_err)?;
         root.present().map_err(io_err)?;
     }
-    std::fs::rename(tmp, target)
+    crate::sink::atomic::commit(&tmp, &target)
 }

@@ -52,12 +52,6 @@ pub fn entity_part(name: &str) -> String {
     }
 }
 
-fn tmp_of(path: &Path) -> PathBuf {
-    let mut s = path.as_os_str().to_owned();
-    s.push(".tmp");
-    PathBuf::from(s)
-}
-
 impl Recording {
     /// Opens a recording for runs labelled `labels` (one run: logged at the
     /// root; several: under `LABEL/` each). A file destination is checked
@@ -92,7 +86,7 @@ impl Recording {
         let save =
             |path: &Path| -> Result<(RecordingStream, Option<(PathBuf, PathBuf)>), RecordingError> {
                 check_file(path)?;
-                let tmp = tmp_of(path);
+                let tmp = crate::sink::atomic::tmp_path(path);
                 let s = builder()
                     .save(&tmp)
                     .map_err(|e| rerr(path.display().to_string(), &e))?;
@@ -188,7 +182,7 @@ impl Recording {
             Some((tmp, target)) => {
                 self.stream.flush_blocking().map_err(io_err)?;
                 self.stream.finalize_deferred_sinks();
-                std::fs::rename(&tmp, &target)?;
+                crate::sink::atomic::commit(&tmp, &target)?;
                 Ok(None)
             }
             None => Ok(self

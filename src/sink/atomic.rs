@@ -1,0 +1,73 @@
+//! The one atomic writer: a file is written under a temporary name beside
+//! its target and renamed into place once complete, so no output is ever
+//! left half written. [`AtomicFile`] and [`write_atomic`] for the files we
+//! write ourselves; [`tmp_path`] and [`commit`] for writers that take a path
+//! (the Rerun file sink; the PNG figures, drawn to `NAME.tmp.png` because the
+//! encoder takes the format from the extension, see [`crate::plot::paths`]).
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// A file that appears under its name only once it is complete.
+pub struct AtomicFile {
+    target: PathBuf,
+    tmp: PathBuf,
+    writer: Option<BufWriter<File>>,
+}
+
+impl AtomicFile {
+    /// Opens `target.tmp` for writing.
+    pub fn create(target: &Path) -> std::io::Result<Self> {
+        let tmp = tmp_path(target);
+        let writer = BufWriter::with_capacity(1 << 16, File::create(&tmp)?);
+        Ok(Self {
+            target: target.to_path_buf(),
+            tmp,
+            writer: Some(writer),
+        })
+    }
+
+    /// The writer.
+    pub fn writer(&mut self) -> &mut BufWriter<File> {
+        self.writer.as_mut().expect("file already committed")
+    }
+
+    /// Flushes, syncs and renames into place.
+    pub fn commit(&mut self) -> std::io::Result<()> {
+        if let Some(mut w) = self.writer.take() {
+            w.flush()?;
+            w.get_ref().sync_all()?;
+            drop(w);
+            commit(&self.tmp, &self.target)?;
+        }
+        Ok(())
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if self.writer.take().is_some() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
+}
+
+/// Writes `contents` to `target` atomically.
+pub fn write_atomic(target: &Path, contents: &[u8]) -> std::io::Result<()> {
+    let mut f = AtomicFile::create(target)?;
+    f.writer().write_all(contents)?;
+    f.commit()
+}
+
+/// The temporary path of `target`: `target.tmp` beside it.
+pub fn tmp_path(target: &Path) -> PathBuf {
+    let mut tmp = target.as_os_str().to_owned();
+    tmp.push(".tmp");
+    PathBuf::from(tmp)
+}
+
+/// Puts the complete temporary file `tmp` in place as `target`.
+pub fn commit(tmp: &Path, target: &Path) -> std::io::Result<()> {
+    std::fs::rename(tmp, target)
+}
