@@ -190,3 +190,45 @@ pub fn toml_error(text: &str, file: &str, e: &toml::de::Error) -> ScenarioError 
         line,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_error_names_file_line_key_value_and_rule() {
+        let c = Checker::new("a.toml", "schema = 1\n[rig]\nm_b = -1.0\n");
+        let e = c.err("rig.m_b", -1.0, "must be >= 0");
+        assert_eq!(e.line, Some(3));
+        assert_eq!(e.to_string(), "a.toml:3: key `rig.m_b` = -1: must be >= 0");
+        let e = c.err("rig.k_r", "", "missing");
+        assert_eq!(e.to_string(), "a.toml: key `rig.k_r`: missing");
+        assert!(c.positive("x", 0.0).is_err() && c.positive("x", 1.0).is_ok());
+        assert!(c.non_negative("x", -1e-9).is_err() && c.non_negative("x", 0.0).is_ok());
+        assert!(c.finite("x", f64::NAN).is_err());
+    }
+
+    #[test]
+    fn toml_errors_name_the_key_and_line() {
+        let text = "schema = 1\n[rig]\nm_q = 1.0\n";
+        let e = toml::from_str::<toml::Table>("x = [").unwrap_err();
+        assert!(toml_error("x = [", "b.toml", &e)
+            .to_string()
+            .starts_with("b.toml:1: "));
+        #[derive(Debug, serde::Deserialize)]
+        #[serde(deny_unknown_fields)]
+        #[allow(dead_code)]
+        struct R {
+            m: Option<f64>,
+        }
+        #[derive(Debug, serde::Deserialize)]
+        #[allow(dead_code)]
+        struct T {
+            schema: u32,
+            rig: R,
+        }
+        let e = toml::from_str::<T>(text).unwrap_err();
+        let e = toml_error(text, "b.toml", &e);
+        assert_eq!((e.key.as_str(), e.line), ("m_q", Some(3)), "{e}");
+    }
+}

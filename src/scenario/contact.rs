@@ -134,3 +134,83 @@ pub(super) fn parse(
     };
     Ok((friction, damping))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::tests::{on_table_3_3, refused, rom};
+    use crate::model::contact::FrictionLaw;
+
+    fn with_contact(body: &str) -> String {
+        rom("").replace(
+            "[contact]\npair = \"rubber-aluminium\"",
+            &format!("[contact]\n{body}"),
+        )
+    }
+
+    #[test]
+    fn the_switch_law_takes_a_pair_or_both_coefficients() {
+        let sc = on_table_3_3(&rom("")).unwrap();
+        assert_eq!(
+            sc.law.friction,
+            FrictionLaw::Switch {
+                mu_s: 0.36,
+                mu_k: 0.3
+            }
+        );
+        assert_eq!(sc.law.c_p, 0.0);
+        let sc = on_table_3_3(&with_contact("mu_s = 0.5\nmu_k = 0.4\ndamping = 3.0")).unwrap();
+        assert_eq!(
+            (sc.law.friction, sc.law.c_p),
+            (
+                FrictionLaw::Switch {
+                    mu_s: 0.5,
+                    mu_k: 0.4
+                },
+                3.0
+            )
+        );
+        let e = refused(&with_contact("mu_s = 0.3\nmu_k = 0.4"));
+        assert!(e.rule.contains("at least the kinetic"), "{e}");
+        let e = refused(&with_contact(
+            "pair = \"rubber-rubber\"\nmu_s = 0.5\nmu_k = 0.4",
+        ));
+        assert_eq!(e.key, "contact.pair");
+        let e = refused(&with_contact("mu_s = 0.5"));
+        assert_eq!(e.key, "contact.mu_s");
+        let e = refused(&with_contact("mu = 0.3"));
+        assert!(
+            e.rule.contains("not a parameter of the `switch` law"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn other_laws_names_and_damping() {
+        let sc = on_table_3_3(&with_contact("law = \"regularized\"\nmu = 0.3")).unwrap();
+        assert_eq!(
+            sc.law.friction,
+            FrictionLaw::Regularized {
+                mu: 0.3,
+                v_eps: 1e-3
+            }
+        );
+        let sc = on_table_3_3(&with_contact("law = \"paper\"\npair = \"rubber-rubber\"")).unwrap();
+        assert_eq!(
+            sc.law.friction,
+            FrictionLaw::Paper {
+                mu: 0.9,
+                v_zero: 0.0
+            }
+        );
+        let e = refused(&with_contact(
+            "law = \"paper\"\nmu = 0.3\npair = \"rubber-rubber\"",
+        ));
+        assert_eq!(e.key, "contact.mu");
+        let e = refused(&with_contact("law = \"glue\""));
+        assert_eq!(e.key, "contact.law");
+        let e = refused(&with_contact("pair = \"steel-steel\""));
+        assert!(e.rule.contains("rubber-rubber"), "{e}");
+        let e = refused(&with_contact("pair = \"rubber-rubber\"\ndamping = -1.0"));
+        assert_eq!(e.key, "contact.damping");
+    }
+}

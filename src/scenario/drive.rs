@@ -84,3 +84,45 @@ pub(super) fn parse(
     }
     Ok(drive)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::tests::{on_table_3_3, refused, rom};
+    use crate::model::drive::{rpm, Drive};
+
+    #[test]
+    fn exactly_one_drive_as_the_model_allows() {
+        let e = refused(&rom("").replace("torque = 0.02", "torque = 0.02\nspeed_rpm = 50.0"));
+        assert!(
+            e.rule.contains("exactly one of speed_rpm, torque, ramp"),
+            "{e}"
+        );
+        let e = refused(&rom("").replace("torque = 0.02", ""));
+        assert!(e.rule.contains("given: none"), "{e}");
+        let e = refused(&rom("").replace("torque = 0.02", "speed_rpm = 50.0"));
+        assert!(e.rule.contains("torque driven"), "{e}");
+        let liao3 = rom("").replace("rom.liao4", "rom.liao3");
+        let e = refused(&liao3);
+        assert!(e.rule.contains("prescribes the stator speed"), "{e}");
+        let ramp = liao3.replace(
+            "torque = 0.02",
+            "ramp = { from_rpm = 30.0, to_rpm = 60.0, duration = 1.0 }",
+        );
+        let sc = on_table_3_3(&ramp).unwrap();
+        assert_eq!(
+            sc.drive,
+            Drive::Speed {
+                omega0: rpm(30.0),
+                omega1: rpm(60.0),
+                ramp_time: 1.0
+            }
+        );
+        assert_eq!(
+            sc.initial.theta_dot,
+            rpm(30.0),
+            "the drive's speed at t = 0"
+        );
+        let e = refused(&ramp.replace("duration = 1.0 }", "duration = 0.0 }"));
+        assert_eq!(e.key, "drive.ramp.duration");
+    }
+}

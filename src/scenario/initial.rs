@@ -137,3 +137,40 @@ pub(super) fn finish(
         ..initial.state
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::tests::{on_table_3_3, refused, rom};
+
+    #[test]
+    fn initial_keys() {
+        let sc = on_table_3_3(&rom("[initial]\nrho = 0.01\ntheta_dot = 2.0")).unwrap();
+        assert_eq!((sc.initial.rho, sc.initial.theta_dot), (0.01, 2.0));
+        assert_eq!(sc.initial.alpha_dot, 2.0, "alpha_dot defaults to theta_dot");
+        let e = refused(&rom("[initial]\nrho = -0.01"));
+        assert_eq!(e.key, "initial.rho");
+        let e = refused(&rom("[initial]\npsi = 0.1"));
+        assert!(e.rule.contains("no tilt coordinate"), "{e}");
+        let speed = rom("[initial]\ntheta_dot = 1.0")
+            .replace("rom.liao4", "rom.liao3")
+            .replace("torque = 0.02", "speed_rpm = 60.0");
+        let e = refused(&speed);
+        assert_eq!(e.key, "initial.theta_dot");
+        let rig = "schema = 1\nmodel = \"rapier\"\nduration = 1.0\n[initial]\ntheta = 0.5\n[contact]\npair = \"rubber-aluminium\"\n[drive]\nspeed_rpm = 50.0\n";
+        let e = refused(rig);
+        assert_eq!(e.key, "initial.theta");
+    }
+
+    #[test]
+    fn rho_is_checked_against_the_rig() {
+        // Table 3.3: clearance 19.5 mm.
+        let e = on_table_3_3(&rom("[initial]\nrho = 0.05")).unwrap_err();
+        assert!(
+            e.rule.contains("deeper in the shell than the clearance"),
+            "{e}"
+        );
+        let exact = rom("[initial]\nrho = 0.0").replace("rom.liao4", "rom.exact4");
+        let e = on_table_3_3(&exact).unwrap_err();
+        assert!(e.rule.contains("rho > 0"), "{e}");
+    }
+}

@@ -92,3 +92,35 @@ pub(super) fn parse(
     };
     Ok(integrator)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::tests::{on_table_3_3, refused, rom};
+    use crate::rom::simulate::Method;
+
+    #[test]
+    fn integrator_keys() {
+        let sc = on_table_3_3(&rom("")).unwrap();
+        assert_eq!(
+            sc.integrator.method,
+            Method::Dop853 {
+                rtol: 1e-8,
+                atol: 1e-10,
+                max_step: 0.0
+            }
+        );
+        assert!(sc.integrator.locate_events);
+        let sc = on_table_3_3(&rom("[integrator]\nmethod = \"rk4\"\ndt = 1e-3")).unwrap();
+        assert_eq!(sc.integrator.method, Method::Rk4 { dt: 1e-3 });
+        let e = refused(&rom("[integrator]\ndt = 1e-3"));
+        assert_eq!(e.key, "integrator.dt");
+        let e = refused(&rom("[integrator]\nmethod = \"rk4\"\nrtol = 1e-6"));
+        assert_eq!(e.key, "integrator.rtol");
+        let e = refused(&rom("[integrator]\nmethod = \"rk4\"\ndt = 5.0"));
+        assert!(e.rule.contains("shorter than the duration"), "{e}");
+        let e = refused(&rom("[integrator]\nmethod = \"euler\""));
+        assert_eq!(e.key, "integrator.method");
+        let rig = "schema = 1\nmodel = \"rapier\"\nduration = 1.0\n[integrator]\nrtol = 1e-6\n[contact]\npair = \"rubber-aluminium\"\n[drive]\nspeed_rpm = 50.0\n";
+        assert_eq!(refused(rig).key, "integrator");
+    }
+}

@@ -411,3 +411,63 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Parsed, ScenarioError
         frame_rate,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    //! Helpers for the tests of the table modules, and the two-step flow.
+    use super::*;
+
+    /// A valid torque-driven ROM scenario with `extra` appended (TOML tables
+    /// after the top-level keys; `[drive]` and `[contact]` are given).
+    pub(crate) fn rom(extra: &str) -> String {
+        format!(
+            "schema = 1\nmodel = \"rom.liao4\"\nduration = 2.0\n{extra}\n[contact]\npair = \"rubber-aluminium\"\n[drive]\ntorque = 0.02\n"
+        )
+    }
+
+    /// The error of parsing `text` (it must be refused).
+    pub(crate) fn refused(text: &str) -> ScenarioError {
+        parse(text, "t.toml", "t").expect_err("refused")
+    }
+
+    /// A parsed ROM scenario finished on Table 3.3 (no file read).
+    pub(crate) fn on_table_3_3(text: &str) -> Result<Scenario, ScenarioError> {
+        let p = parse(text, "t.toml", "t")?;
+        p.finish(ResolvedRig::Params(crate::model::params::TABLE_3_3.params))
+    }
+
+    #[test]
+    fn parse_only_parses_and_finish_completes_on_the_rig_as_read() {
+        let p = parse(&rom("[rig]\nurdf = \"no/such/file.urdf\""), "t.toml", "t").unwrap();
+        // No file was read: the request names it.
+        assert_eq!(
+            p.rig(),
+            &RigRequest::Rom {
+                base: rig::RomBase::Urdf("no/such/file.urdf".into()),
+                overrides: vec![]
+            }
+        );
+        let mut params = crate::model::params::TABLE_3_2.params;
+        params.k_p = 1.5e5;
+        let sc = p.finish(ResolvedRig::Params(params)).unwrap();
+        assert_eq!(sc.params, params);
+        assert_eq!(sc.law.k_p, 1.5e5, "the law takes the rig's K_p");
+        assert_eq!(
+            sc.initial.rho, params.rho0,
+            "rho defaults to the rig's rest position"
+        );
+    }
+
+    #[test]
+    fn top_level_keys_are_checked() {
+        let e = refused(&rom("").replace("schema = 1", "schema = 2"));
+        assert_eq!((e.key.as_str(), e.line), ("schema", Some(1)));
+        let e = refused(&rom("").replace("rom.liao4", "rom.nope"));
+        assert_eq!(e.key, "model");
+        assert!(e.rule.contains("rom.exact3"), "{e}");
+        let e = refused(&rom("").replace("duration = 2.0", "duration = 0.0"));
+        assert_eq!(e.key, "duration");
+        let e = refused(&rom("colour = 3"));
+        assert!(e.rule.contains("unknown field"), "{e}");
+    }
+}

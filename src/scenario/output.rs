@@ -83,3 +83,44 @@ pub(super) fn recording(
     )?;
     Ok((rerun, frame_rate))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::tests::{on_table_3_3, refused, rom};
+    use crate::sink::rerun::target::RerunTarget;
+
+    #[test]
+    fn output_keys() {
+        let sc = on_table_3_3(&rom("")).unwrap();
+        assert_eq!(
+            (sc.sample_rate, sc.transient, sc.frame_rate),
+            (200.0, 1.0, 60.0)
+        );
+        assert_eq!(sc.rerun, None);
+        let sc = on_table_3_3(&rom(
+            "[output]\nsample_rate = 50.0\ntransient = 0.5\nrerun = \"save\"\nframe_rate = 30.0",
+        ))
+        .unwrap();
+        assert_eq!(
+            (sc.sample_rate, sc.transient, sc.frame_rate),
+            (50.0, 0.5, 30.0)
+        );
+        assert!(
+            matches!(sc.rerun, Some(RerunTarget::Save(None))),
+            "{:?}",
+            sc.rerun
+        );
+        let e = refused(&rom("[output]\ntransient = 2.0"));
+        assert_eq!(e.key, "output.transient");
+        let e = refused(&rom("[output]\nsample_rate = 0.1"));
+        assert!(e.rule.contains("less than one sample"), "{e}");
+        let e = refused(&rom(
+            "[output]\nsample_rate = 2000.0\n[integrator]\nmethod = \"rk4\"\ndt = 1e-3",
+        ));
+        assert!(e.rule.contains("rk4 with dt = 0.001"), "{e}");
+        let e = refused(&rom("[output]\nrerun = \"tape\""));
+        assert_eq!(e.key, "output.rerun");
+        let e = refused(&rom("[output]\nframe_rate = 0.0"));
+        assert_eq!(e.key, "output.frame_rate");
+    }
+}

@@ -442,3 +442,80 @@ fn rom_params(
     }
     Ok(p)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::tests::{on_table_3_3, refused, rom};
+    use super::*;
+
+    fn rapier(extra: &str) -> String {
+        format!("schema = 1\nmodel = \"rapier\"\nduration = 1.0\n{extra}\n[contact]\npair = \"rubber-aluminium\"\n[drive]\nspeed_rpm = 50.0\n")
+    }
+
+    #[test]
+    fn rom_rig_keys() {
+        let e = refused(&rom("[rig]\ntable = \"table-3.2\"\nurdf = \"x.urdf\""));
+        assert_eq!(e.key, "rig.table");
+        let e = refused(&rom("[rig]\nsegments = 4"));
+        assert_eq!(e.key, "rig.segments");
+        let e = refused(&rom("[rig]\ntable = \"table-9\""));
+        assert!(e.rule.contains("table-3.3"), "{e}");
+        let e = refused(&rom("[rig]\nm = 0.0"));
+        assert_eq!((e.key.as_str(), e.line), ("rig.m", Some(5)));
+        let e = refused(&rom("[rig]\nm_b = -0.1"));
+        assert_eq!(e.key, "rig.m_b");
+        let e = refused(&rom("[rapier]\ndt = 1e-4"));
+        assert_eq!(e.key, "rapier");
+        let sc = on_table_3_3(&rom("[rig]\nm_b = 0.05\nk_p = 1e5")).unwrap();
+        assert_eq!((sc.params.m_b, sc.params.k_p, sc.law.k_p), (0.05, 1e5, 1e5));
+    }
+
+    #[test]
+    fn rom_rig_checks_that_need_the_parameters() {
+        let e = on_table_3_3(&rom("[rig]\nrotor_diameter = 0.5")).unwrap_err();
+        assert_eq!(e.key, "rig.rotor_diameter");
+        let e = on_table_3_3(&rom("[rig]\nshell_diameter = 0.1")).unwrap_err();
+        assert_eq!(e.key, "rig.shell_diameter");
+        let e = on_table_3_3(&rom("[rig]\ne = 0.5")).unwrap_err();
+        assert!(e.rule.contains("e <= d/2"), "{e}");
+        let e = on_table_3_3(&rom("[rig]\nrho0 = 0.2")).unwrap_err();
+        assert_eq!(e.key, "rig.rho0");
+    }
+
+    #[test]
+    fn multibody_rig_keys_and_settings() {
+        let e = refused(&rapier("[rig]\nk_r = 30.0"));
+        assert_eq!(e.key, "rig.k_r");
+        assert!(e.rule.contains("the rig takes urdf, segments"), "{e}");
+        let e = refused(&rapier("[rig]\nurdf = \"x.urdf\"\nsegments = 4"));
+        assert_eq!(e.key, "rig.segments");
+        let e = refused(&rapier("[rig]\nsegments = 0"));
+        assert_eq!(e.key, "rig.segments");
+        let e = refused(&rapier("[rapier]\ndt = 2e-3"));
+        assert_eq!(e.key, "rapier.dt");
+        let e = refused(&rapier("[rapier]\ncontact_numerical_damping = 0.0"));
+        assert_eq!(e.key, "rapier.contact_numerical_damping");
+        let e = refused(&rapier("[rapier]\nsubsteps = 65"));
+        assert_eq!(e.key, "rapier.substeps");
+        let p = super::super::parse(
+            &rapier("[rig]\nsegments = 4\nm_b = 0.03\n[rapier]\ngravity = false"),
+            "t.toml",
+            "t",
+        )
+        .unwrap();
+        match p.rig() {
+            RigRequest::Multibody {
+                chain: ChainSource::Lab(rig),
+                m_b,
+                settings,
+                ..
+            } => {
+                assert_eq!(
+                    (rig.rod.segments, *m_b, settings.gravity),
+                    (4, Some(0.03), false)
+                );
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+}

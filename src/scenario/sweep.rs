@@ -233,3 +233,77 @@ fn axis_values(
         )),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::tests::{refused, rom};
+    use super::*;
+
+    fn spec(table: &str) -> SweepSpec {
+        let p = super::super::parse(&rom(&format!("[sweep]\n{table}")), "t.toml", "t").unwrap();
+        p.sweep.expect("a sweep")
+    }
+
+    #[test]
+    fn axes_lists_and_ranges() {
+        let s = spec(
+            "drive.speed_rpm = { from = 10.0, to = 20.0, step = 5.0 }\nrig.m_b = [0.01, 0.03]",
+        );
+        assert_eq!(s.mode, SweepMode::Independent);
+        assert_eq!(s.axes[0].key, "rig.m_b", "the speed axis goes last");
+        assert_eq!(s.axes[1].key, SPEED_KEY);
+        let v: Vec<String> = s.axes[1].values.iter().map(|v| v.to_string()).collect();
+        assert_eq!(v, ["10", "15", "20"]);
+        let s = spec("contact.pair = [\"rubber-rubber\"]\ninitial.rho = { from = 0.0, to = 0.01, count = 3 }");
+        assert_eq!(s.axes[1].values[1], AxisValue::Number(0.005));
+        assert_eq!(s.axes[0].values[0], AxisValue::Text("rubber-rubber".into()));
+    }
+
+    #[test]
+    fn refused_shapes() {
+        for (table, key, rule) in [
+            ("rig.m_b = []", "sweep.rig.m_b", "empty list"),
+            (
+                "rig.m_b = { from = 0.0, to = 1.0, step = 0.0 }",
+                "sweep.rig.m_b.step",
+                "not be zero",
+            ),
+            (
+                "rig.m_b = { from = 1.0, to = 0.0, step = 0.5 }",
+                "sweep.rig.m_b",
+                "empty range",
+            ),
+            (
+                "rig.m_b = { from = 0.0, to = 1.0, count = 1 }",
+                "sweep.rig.m_b.count",
+                "from = to",
+            ),
+            (
+                "rig.m_b = { from = 0.0, to = 1.0 }",
+                "sweep.rig.m_b",
+                "exactly one of `step` or `count`",
+            ),
+            (
+                "rig.m_b = { from = 0.0, to = 1.0, by = 2.0 }",
+                "sweep.rig.m_b.by",
+                "unknown range key",
+            ),
+            ("colour = [1.0]", "sweep.colour", "names no parameter"),
+            (
+                "mode = \"sideways\"\nrig.m_b = [0.1]",
+                "sweep.mode",
+                "unknown sweep mode",
+            ),
+            (
+                "mode = \"quasi-static\"\nrig.m_b = [0.1]",
+                "sweep.mode",
+                "needs a `drive.speed_rpm` axis",
+            ),
+            ("mode = \"independent\"", "sweep", "no axis"),
+        ] {
+            let e = refused(&rom(&format!("[sweep]\n{table}")));
+            assert_eq!(e.key, key, "{table}: {e}");
+            assert!(e.rule.contains(rule), "{table}: {e}");
+        }
+    }
+}
