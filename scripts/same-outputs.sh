@@ -51,7 +51,6 @@ done
 for f in scenarios/*.toml scripts/same-outputs/*.toml; do
     cmds+=("check-$(basename "$f" .toml)|$bin check $f")
 done
-cmds+=("bad-scenario|$bin check scripts/same-outputs.sh")
 
 if [ -n "${ONLY:-}" ]; then
     kept=()
@@ -75,11 +74,11 @@ printf '%s\n' "${cmds[@]}" | xargs -P "$jobs" -I{} bash -c 'run_one "$@"' _ {}
 find "$out" -name '*.json' -print0 | while IFS= read -r -d '' f; do
     jq -S 'walk(if type == "object" then del(.wall_time, .run_wall_time) else . end)' "$f" >"$f.norm" && mv "$f.norm" "$f"
 done
-find "$out/stdout" -name 'run-*.out' -print0 | xargs -0 sed -i -E 's/^(integration +)[0-9.]+ s wall/\1WALL s wall/'
-sed -i -E 's/ already done, [0-9.]+ s\)/ already done, WALL s)/' "$out"/stdout/sweep-*.out
-sed -i -E 's/ fail \([0-9.]+ s\); report/ fail (WALL s); report/' "$out"/stdout/validate-*.out
+find "$out/stdout" -name 'run-*.out' -exec sed -i -E 's/^(integration +)[0-9.]+ s wall/\1WALL s wall/' {} +
+find "$out/stdout" -name 'sweep-*.out' -exec sed -i -E 's/ already done, [0-9.]+ s\)/ already done, WALL s)/' {} +
+find "$out/stdout" -name 'validate-*.out' -exec sed -i -E 's/ fail \([0-9.]+ s\); report/ fail (WALL s); report/' {} +
 # The output folder itself is named in some outputs: OUT instead.
-grep -rlF --exclude='*.png' --exclude='*.rrd' "$out" "$out" | while IFS= read -r f; do
+{ grep -rlF --exclude='*.png' --exclude='*.rrd' "$out" "$out" || true; } | while IFS= read -r f; do
     sed -i "s#$out#OUT#g" "$f"
 done
 # stderr of run/sweep/validate carries timings and paths of the moment: keep

@@ -460,9 +460,10 @@ pub fn run_many(
             dir.display()
         );
         let rate = opts.frame_rate.unwrap_or(sc.frame_rate);
-        let sc = &Scenario {
-            frame_rate: rate,
-            ..sc.clone()
+        let Ok(sc) = &sc.with_frame_rate(rate) else {
+            eprintln!("error: --frame-rate {rate}: must be > 0");
+            ok = false;
+            continue;
         };
         let mut mem = Memory::default();
         let result = (|| {

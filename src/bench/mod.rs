@@ -3,13 +3,11 @@
 
 pub mod rapier;
 
-use crate::model::drive::rpm;
-use crate::model::drive::Drive;
 use crate::record::Discard;
-use crate::rom::simulate::Method;
-use crate::run::rom_default_scenario;
 use crate::run::run_into;
+use crate::run::{load_text, rom_default_scenario};
 use crate::scenario::Scenario;
+use crate::scenario::ROM_DEFAULT_SCENARIO;
 use std::time::Instant;
 
 /// One benchmark's result.
@@ -55,10 +53,18 @@ fn run_once(sc: &Scenario) -> (u64, u64) {
 
 /// The benchmark suite of the reduced-order models.
 pub fn rom_suite(reps: usize) -> Vec<BenchResult> {
+    // Variants of the ROM default built from its text, so that each is
+    // checked as a scenario file is.
+    let variant = |from: &str, to: &str| {
+        let text = ROM_DEFAULT_SCENARIO.replace(from, to);
+        assert_ne!(text, ROM_DEFAULT_SCENARIO, "`{from}` is in the ROM default");
+        load_text(&text, "<embedded rom default>", "rom-default").expect("a valid variant")
+    };
     let base = rom_default_scenario();
-    let mut rk4 = base.clone();
-    rk4.integrator.method = Method::Rk4 { dt: 1e-4 };
-    rk4.sample_rate = 200.0;
+    let rk4 = variant(
+        "method = \"dop853\"\nrtol = 1e-8\natol = 1e-10",
+        "method = \"rk4\"\ndt = 1e-4",
+    );
     let mut out = vec![
         time_it("default scenario, 60 s, dop853 rtol 1e-8", reps, || {
             run_once(&base)
@@ -69,11 +75,8 @@ pub fn rom_suite(reps: usize) -> Vec<BenchResult> {
     ];
     let batch: Vec<Scenario> = (0..100)
         .map(|i| {
-            let mut sc = base.clone();
-            sc.drive = Drive::constant_speed(rpm(10.0 + 190.0 * i as f64 / 99.0));
-            sc.initial.theta_dot = sc.drive.speed(0.0).unwrap();
-            sc.initial.alpha_dot = sc.initial.theta_dot;
-            sc
+            let speed = 10.0 + 190.0 * i as f64 / 99.0;
+            variant("speed_rpm = 55.6", &format!("speed_rpm = {speed:?}"))
         })
         .collect();
     out.push(time_it(
@@ -86,8 +89,7 @@ pub fn rom_suite(reps: usize) -> Vec<BenchResult> {
                 .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
         },
     ));
-    let mut exact = base.clone();
-    exact.model = crate::scenario::ModelKind::Exact3;
+    let exact = variant("model = \"rom.liao3\"", "model = \"rom.exact3\"");
     out.push(time_it(
         "default scenario on rom.exact3, 60 s, dop853",
         reps,

@@ -207,6 +207,27 @@ impl Scenario {
         format!("{:016x}", fnv1a(self.text.as_bytes()))
     }
 
+    /// The same scenario with `hz` 3-D frames per simulated second in a
+    /// recording (`--frame-rate`), checked as `[output] frame_rate` is.
+    pub fn with_frame_rate(&self, hz: f64) -> Result<Scenario, String> {
+        if !(hz.is_finite() && hz > 0.0) {
+            return Err(format!("frame rate {hz}: must be > 0"));
+        }
+        Ok(Scenario {
+            frame_rate: hz,
+            ..self.clone()
+        })
+    }
+
+    /// The same scenario under another name (a sweep's grid point keeps the
+    /// sweep's name).
+    pub fn renamed(self, name: &str) -> Scenario {
+        Scenario {
+            name: name.to_string(),
+            ..self
+        }
+    }
+
     /// What a sink may know of this scenario's run.
     pub fn info(&self) -> crate::record::RunInfo {
         crate::record::RunInfo {

@@ -120,9 +120,13 @@ impl RigRequest {
     }
 }
 
+/// A ROM parameter's `[rig]` key, whether it must be > 0 (else >= 0), and
+/// its slot in [`RomParams`].
+type RomKey = (&'static str, bool, fn(&mut RomParams) -> &mut f64);
+
 /// The ROM parameters a `[rig]` key may set: key, strictly positive (else
 /// non-negative), and the slot in [`RomParams`].
-const ROM_KEYS: [(&str, bool, fn(&mut RomParams) -> &mut f64); 16] = [
+const ROM_KEYS: [RomKey; 16] = [
     ("rig.m", true, |p| &mut p.m),
     ("rig.m_b", false, |p| &mut p.m_b),
     ("rig.e", false, |p| &mut p.e),

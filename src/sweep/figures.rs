@@ -202,7 +202,7 @@ pub fn all(
 }
 
 fn finish(tmp: &Path, target: &Path) -> std::io::Result<()> {
-    crate::sink::atomic::commit(&tmp, &target)
+    crate::sink::atomic::commit(tmp, target)
 }
 
 /// `characteristic.png`.

@@ -125,7 +125,7 @@ pub fn point_scenario(base: &Scenario, values: &[AxisValue]) -> Result<Scenario,
         line: None,
     })?;
     let stem = base.name.clone();
-    let mut sc = parse(&text, &base.source, &stem).map_err(|e| {
+    let sc = parse(&text, &base.source, &stem).map_err(|e| {
         // Name the sweep axis that set the offending key, with its line in the file.
         let axis = spec.axes.iter().zip(values).find(|(a, _)| {
             e.key == a.key
@@ -156,8 +156,7 @@ pub fn point_scenario(base: &Scenario, values: &[AxisValue]) -> Result<Scenario,
             },
         }
     })?;
-    sc.name = base.name.clone();
-    Ok(sc)
+    Ok(sc.renamed(&base.name))
 }
 
 /// Expands and checks the grid of a scenario with a `[sweep]` table; the

@@ -257,23 +257,6 @@ pub fn counts(checks: &[Check]) -> (usize, usize, usize) {
     (n(Verdict::Pass), n(Verdict::Marginal), n(Verdict::Fail))
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn verdicts_follow_the_tolerance() {
-        let r = Tolerance::Relative { value: 0.01 };
-        assert_eq!(verdict(1.005, 1.0, r), Verdict::Pass);
-        assert_eq!(verdict(1.015, 1.0, r), Verdict::Marginal);
-        assert_eq!(verdict(1.03, 1.0, r), Verdict::Fail);
-        assert_eq!(verdict(f64::NAN, 1.0, r), Verdict::Fail);
-        assert_eq!(verdict(0.5, 1.0, Tolerance::AtMost), Verdict::Pass);
-        assert_eq!(verdict(1.5, 1.0, Tolerance::AtMost), Verdict::Fail);
-        assert_eq!(verdict(0.5, 1.0, Tolerance::AtLeast), Verdict::Fail);
-    }
-}
-
 /// Writes `validation.md` and `validation.json` of `checks` into `out`
 /// (atomically); the error names the file.
 pub fn write_reports(out: &Path, checks: &[Check], command: &str) -> Result<(), String> {
@@ -308,4 +291,21 @@ pub fn table(checks: &[Check], seconds: f64, report: &Path) -> String {
         report.display()
     );
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn verdicts_follow_the_tolerance() {
+        let r = Tolerance::Relative { value: 0.01 };
+        assert_eq!(verdict(1.005, 1.0, r), Verdict::Pass);
+        assert_eq!(verdict(1.015, 1.0, r), Verdict::Marginal);
+        assert_eq!(verdict(1.03, 1.0, r), Verdict::Fail);
+        assert_eq!(verdict(f64::NAN, 1.0, r), Verdict::Fail);
+        assert_eq!(verdict(0.5, 1.0, Tolerance::AtMost), Verdict::Pass);
+        assert_eq!(verdict(1.5, 1.0, Tolerance::AtMost), Verdict::Fail);
+        assert_eq!(verdict(0.5, 1.0, Tolerance::AtLeast), Verdict::Fail);
+    }
 }

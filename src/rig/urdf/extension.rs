@@ -43,12 +43,15 @@ pub(super) fn extensions(text: &str) -> Result<Vec<Extension>, String> {
 /// contact stiffness and damping.
 pub(super) type ShellExt = (String, f64, f64, f64, f64, f64);
 
+/// The springs by joint name: stiffness \[N m/rad\] and rest angle \[rad\].
+pub(super) type Springs = HashMap<String, (f64, f64)>;
+
 /// The springs (by joint: stiffness, rest angle) and the shell of the
 /// extension elements `ext`, checked.
 pub(super) fn values(
     ext: &[Extension],
     err: Err<'_>,
-) -> Result<(HashMap<String, (f64, f64)>, Option<ShellExt>), UrdfError> {
+) -> Result<(Springs, Option<ShellExt>), UrdfError> {
     let num = |elem: &str, attrs: &HashMap<String, String>, key: &str| -> Result<f64, UrdfError> {
         let v = attrs
             .get(key)

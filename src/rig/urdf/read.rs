@@ -308,7 +308,7 @@ fn fuse<'a>(
                                 .into(),
                         ));
                     }
-                    let (end, kind) = rod_joint(j, body, &elem, &links, &children, &springs, err)?;
+                    let (end, kind) = rod_joint(j, body, &elem, links, children, springs, err)?;
                     let child_body = bodies.len();
                     bodies.push((end.to_string(), MassAcc::default(), Vec::new()));
                     joints.push(Joint {
@@ -445,6 +445,10 @@ fn rod_joint<'a>(
     Ok((end, kind))
 }
 
+/// The bodies and joints in chain order, and the map from the walk's body
+/// indices to the chain's.
+type ChainOrder = (Vec<Body>, Vec<Joint>, Vec<usize>);
+
 /// The bodies and joints in chain order (the walk may not visit them in
 /// order), checked to be one chain from the drive; also the map from the
 /// walk's body indices to the chain's.
@@ -452,7 +456,7 @@ fn in_chain_order(
     bodies: &[FusedBody],
     joints: Vec<Joint>,
     err: Err<'_>,
-) -> Result<(Vec<Body>, Vec<Joint>, Vec<usize>), UrdfError> {
+) -> Result<ChainOrder, UrdfError> {
     let mut has_child = vec![false; bodies.len()];
     for j in &joints {
         if let Some(p) = j.parent {
