@@ -85,8 +85,8 @@ pub struct ShellContact {
     pub length: f64,
     /// Height of the shell's centre in the world frame \[m\].
     pub z: f64,
-    /// Radial contact stiffness \[N/m\].
-    pub stiffness: f64,
+    /// Radial contact stiffness K_p \[N/m\].
+    pub k_p: f64,
     /// Radial contact damping \[N s/m\].
     pub damping: f64,
 }
@@ -242,7 +242,7 @@ impl Chain {
     /// Lumped reduced-order parameters of this chain: masses and inertias
     /// from its bodies, K_r = K_t and K_tor from its springs (static, without
     /// gravity), D, d, K_p from the shell and rotor.
-    pub fn rom_params(&self) -> crate::params::RomParams {
+    pub fn rom_params(&self) -> crate::model::params::RomParams {
         let rb = &self.bodies[self.rotor.body];
         let (m_b, e) = self
             .imbalance
@@ -256,7 +256,7 @@ impl Chain {
         let dy = rb.com[1] - self.rotor.centre[1];
         let i_axis = rb.inertia[2][2] + rb.mass * (dx * dx + dy * dy);
         let k = self.lateral_stiffness();
-        crate::params::RomParams {
+        crate::model::params::RomParams {
             m: rb.mass - m_b,
             m_b,
             e,
@@ -266,13 +266,27 @@ impl Chain {
             k_r: k,
             k_t: k,
             k_tor: self.torsional_stiffness(),
-            k_p: self.shell.stiffness,
+            k_p: self.shell.k_p,
             shell_diameter: 2.0 * self.shell.inner_radius,
             rotor_diameter: 2.0 * self.rotor.radius,
             rho0: self.rest_offset(),
             c_r: 0.0,
             c_t: 0.0,
             c_tor: 0.0,
+        }
+    }
+
+    /// The contact law at this chain's shell: its K_p, damping `c_p`
+    /// \[N s/m\] and `friction`.
+    pub fn contact_law(
+        &self,
+        c_p: f64,
+        friction: crate::model::contact::FrictionLaw,
+    ) -> crate::model::contact::ContactLaw {
+        crate::model::contact::ContactLaw {
+            k_p: self.shell.k_p,
+            c_p,
+            friction,
         }
     }
 }

@@ -5,12 +5,12 @@
 //! weight tilts the rig's hanging disc, a moment the planar ROM lacks).
 
 use super::{Check, Tolerance};
-use crate::contact::{ContactLaw, ContactState, FrictionLaw};
-use crate::rapier::{RapierSettings, RigSim};
+use crate::model::contact::{ContactLaw, ContactState, FrictionLaw};
+use crate::model::drive::Drive;
+use crate::multibody::{RapierSettings, RigSim};
 use crate::record::{Memory, Sample};
 use crate::reduce::Identified;
 use crate::rig::chain::Chain;
-use crate::rom::engine::Drive;
 use std::path::Path;
 
 const SUITE: &str = "cross";
@@ -73,7 +73,7 @@ fn run_rig(
 }
 
 fn run_rom(text: &str) -> Vec<Sample> {
-    let sc = crate::scenario::parse(text, "<identified rom>", "rom").expect("a valid ROM scenario");
+    let sc = crate::run::load_text(text, "<identified rom>", "rom").expect("a valid ROM scenario");
     let mut m = Memory::default();
     crate::run::run_into(&sc, &mut m).expect("memory sink");
     m.samples
@@ -131,7 +131,7 @@ pub fn backward_whirl_runs(
     rpm: f64,
     duration: f64,
 ) -> (Vec<Sample>, Vec<Sample>, String) {
-    let omega = crate::scenario::rpm(rpm);
+    let omega = crate::model::drive::rpm(rpm);
     let d = 2.0 * chain.rotor.radius;
     let dd = 2.0 * chain.shell.inner_radius;
     let w_whirl = -omega * d / (dd - d);
@@ -142,11 +142,7 @@ pub fn backward_whirl_runs(
     // first impact's bounce dies out: undamped, the ROM bounces on its contact
     // spring for good, while the rig loses a little to its rod.
     let c_p = 40.0;
-    let law = ContactLaw {
-        k_p: chain.shell.stiffness,
-        c_p,
-        friction: FrictionLaw::Switch { mu_s, mu_k },
-    };
+    let law = chain.contact_law(c_p, FrictionLaw::Switch { mu_s, mu_k });
     let rig = run_rig(chain, law, omega, duration, true, |sim| {
         sim.displace_rotor(rho, 0.0);
         sim.give_rotor_velocity(0.0, w_whirl * rho);
@@ -220,7 +216,7 @@ pub fn speed_sweep_texts(id: &Identified, sw: &SpeedSweep) -> (String, String) {
 /// Runs every point of a sweep scenario's grid from its initial state, in
 /// parallel; results in grid order.
 fn run_grid(text: &str, name: &str) -> Vec<crate::sweep::PointResult> {
-    let sc = crate::scenario::parse(text, name, name).expect("a valid sweep scenario");
+    let sc = crate::run::load_text(text, name, name).expect("a valid sweep scenario");
     crate::sweep::run_in_memory(&crate::sweep::grid::expand(&sc).expect("a valid grid"))
 }
 
@@ -387,7 +383,7 @@ fn rolling_existence_checks(
     progress: &mut dyn FnMut(&str),
 ) -> Vec<Check> {
     let limit = rolling_limit(chain, id.lateral_frequency);
-    let rpm = limit * 60.0 / std::f64::consts::TAU;
+    let rpm = crate::model::drive::to_rpm(limit);
     progress(&format!(
         "cross: rolling backward whirl just above and below its lowest drive speed {rpm:.2} rpm"
     ));
@@ -477,11 +473,11 @@ fn write_outputs(
     let labels = ["rom".to_string(), "rapier".to_string()];
     let (rec, _) = crate::sink::rerun::Recording::open(&dest, &file, &labels, "validation")
         .map_err(|e| std::io::Error::other(e.to_string()))?;
-    let rom_sc = crate::scenario::parse(rom_text, "<identified rom>", "rom")
+    let rom_sc = crate::run::load_text(rom_text, "<identified rom>", "rom")
         .map_err(|e| std::io::Error::other(e.to_string()))?;
-    let rig_sc = crate::scenario::default_scenario();
+    let rig_sc = crate::run::default_scenario();
     for (k, (sc, samples)) in [(&rom_sc, rom), (&rig_sc, rig)].into_iter().enumerate() {
-        let mut sink = rec.sink(k, sc, sc.frame_rate)?;
+        let mut sink = rec.sink(k, &sc.info(), sc.frame_rate)?;
         for s in samples {
             sink.sample(s)?;
         }
@@ -606,48 +602,59 @@ pub fn checks(fast: bool, outputs: Option<&Path>, progress: &mut dyn FnMut(&str)
             "no-gravity-matched-restitution",
             &format!("{n}; {matched}"),
         ));
-        // Without gravity: with it, the imbalance's weight tilts the hanging
-        // disc (a moment m_b g e, rotating with the rotor) and moves its
-        // centre about 1 mm away from the imbalance, which cancels most of
-        // the centrifugal response at 40 rpm; the ROMs have no such term.
-        progress("cross: no contact, 20 s at 40 rpm, no gravity, rig and rom.exact3 (identified without gravity)");
-        let omega = crate::scenario::rpm(40.0);
-        let law = ContactLaw {
-            k_p: chain.shell.stiffness,
-            c_p: 0.0,
-            friction: FrictionLaw::Switch {
-                mu_s: 0.36,
-                mu_k: 0.3,
-            },
-        };
-        // The rig starts turning rigidly with the drive (its joint rates are
-        // relative), so the ROM starts with the rotor spinning at the drive speed.
-        let rig = run_rig(&chain, law, omega, 20.0, false, |_| {});
-        let rom = run_rom(&rom_text(&id0, 40.0, (0.36, 0.3), 0.0, 20.0, "rho = 1e-9"));
-        let n = rig.len().min(rom.len());
-        let pick = |s: &[Sample], f: fn(&Sample) -> f64| s[..n].iter().map(f).collect::<Vec<_>>();
-        let e_rho = nrms(&pick(&rom, |s| s.rho), &pick(&rig, |s| s.rho));
-        let e_tw = nrms(&pick(&rom, |s| s.twist()), &pick(&rig, |s| s.twist()));
-        out.push(Check::new(
-            SUITE,
-            "no-contact-rho-nrms",
-            "NRMS difference of rho(t) over 20 s, 40 rpm, no gravity",
-            e_rho,
-            0.1,
-            "the rig's rho(t)",
-            Tolerance::AtMost,
-            "the ROM's lateral mode is identified from the rig's (same stiffness and frequency within 0.3 %); the undamped starting transient of both beats against the synchronous response, so a frequency error of e drifts the phase by e omega t (0.13 rad over 20 s at 0.1 %)",
-        ));
-        out.push(Check::new(
-            SUITE,
-            "no-contact-twist-nrms",
-            "NRMS difference of the twist alpha - theta over 20 s, 40 rpm, no gravity",
-            e_tw,
-            0.1,
-            "the rig's twist",
-            Tolerance::AtMost,
-            "both start turning rigidly with the drive, so the twist is excited only through the imbalance, which couples the whirl to the spin; the ROM's torsion is one spring on a rigid disc, the rig's a chain of 8 with the disc's tilt: 10 % is what the identified parameters (0.3 %) and one mode should give",
-        ));
+        out.extend(no_contact_checks(&chain, &id0, progress));
     }
+    out
+}
+
+/// The engines without contact, 20 s at 40 rpm without gravity: rho(t) and
+/// the twist of the rig and of the ROM identified without gravity (`id0`).
+fn no_contact_checks(
+    chain: &crate::rig::chain::Chain,
+    id0: &crate::reduce::Identified,
+    progress: &mut dyn FnMut(&str),
+) -> Vec<Check> {
+    let mut out = Vec::new();
+    // Without gravity: with it, the imbalance's weight tilts the hanging
+    // disc (a moment m_b g e, rotating with the rotor) and moves its
+    // centre about 1 mm away from the imbalance, which cancels most of
+    // the centrifugal response at 40 rpm; the ROMs have no such term.
+    progress("cross: no contact, 20 s at 40 rpm, no gravity, rig and rom.exact3 (identified without gravity)");
+    let omega = crate::model::drive::rpm(40.0);
+    let law = chain.contact_law(
+        0.0,
+        FrictionLaw::Switch {
+            mu_s: 0.36,
+            mu_k: 0.3,
+        },
+    );
+    // The rig starts turning rigidly with the drive (its joint rates are
+    // relative), so the ROM starts with the rotor spinning at the drive speed.
+    let rig = run_rig(chain, law, omega, 20.0, false, |_| {});
+    let rom = run_rom(&rom_text(id0, 40.0, (0.36, 0.3), 0.0, 20.0, "rho = 1e-9"));
+    let n = rig.len().min(rom.len());
+    let pick = |s: &[Sample], f: fn(&Sample) -> f64| s[..n].iter().map(f).collect::<Vec<_>>();
+    let e_rho = nrms(&pick(&rom, |s| s.rho), &pick(&rig, |s| s.rho));
+    let e_tw = nrms(&pick(&rom, |s| s.twist()), &pick(&rig, |s| s.twist()));
+    out.push(Check::new(
+        SUITE,
+        "no-contact-rho-nrms",
+        "NRMS difference of rho(t) over 20 s, 40 rpm, no gravity",
+        e_rho,
+        0.1,
+        "the rig's rho(t)",
+        Tolerance::AtMost,
+        "the ROM's lateral mode is identified from the rig's (same stiffness and frequency within 0.3 %); the undamped starting transient of both beats against the synchronous response, so a frequency error of e drifts the phase by e omega t (0.13 rad over 20 s at 0.1 %)",
+    ));
+    out.push(Check::new(
+        SUITE,
+        "no-contact-twist-nrms",
+        "NRMS difference of the twist alpha - theta over 20 s, 40 rpm, no gravity",
+        e_tw,
+        0.1,
+        "the rig's twist",
+        Tolerance::AtMost,
+        "both start turning rigidly with the drive, so the twist is excited only through the imbalance, which couples the whirl to the spin; the ROM's torsion is one spring on a rigid disc, the rig's a chain of 8 with the disc's tilt: 10 % is what the identified parameters (0.3 %) and one mode should give",
+    ));
     out
 }
