@@ -1,0 +1,267 @@
+//! The patched Rapier (vendor/rapier3d-f64): its tree assembly of the
+//! multibody's augmented mass matrices against Rapier's original dense
+//! assembly, kept as `MassMatrixAssembly::Dense`, on random trees (random
+//! joint types, frames, poses, velocities, inertias, a kinematic joint, a
+//! fixed or a free root), and the plain mass matrix against the kinetic
+//! energy of the bodies.
+
+use rapier3d_f64::prelude::*;
+
+/// A small deterministic generator (splitmix64).
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [a, b).
+    fn uniform(&mut self, a: f64, b: f64) -> f64 {
+        a + (b - a) * (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn vector(&mut self, r: f64) -> Vector {
+        Vector::new(
+            self.uniform(-r, r),
+            self.uniform(-r, r),
+            self.uniform(-r, r),
+        )
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+}
+
+/// The joint kinds of the random trees: revolute and spherical as in the
+/// rig, prismatic, cylindrical, fixed and free.
+fn random_joint(rng: &mut Rng, spherical_and_revolute_only: bool) -> GenericJoint {
+    let cylindrical =
+        JointAxesMask::LIN_Y | JointAxesMask::LIN_Z | JointAxesMask::ANG_Y | JointAxesMask::ANG_Z;
+    let kinds = [
+        JointAxesMask::LOCKED_SPHERICAL_AXES,
+        JointAxesMask::LOCKED_REVOLUTE_AXES,
+        JointAxesMask::LOCKED_PRISMATIC_AXES,
+        cylindrical,
+        JointAxesMask::LOCKED_FIXED_AXES,
+        JointAxesMask::empty(),
+    ];
+    let n = if spherical_and_revolute_only {
+        2
+    } else {
+        kinds.len()
+    };
+    let locked = kinds[rng.below(n)];
+    GenericJointBuilder::new(locked)
+        .local_frame1(Pose::new(rng.vector(0.3), rng.vector(3.0)))
+        .local_frame2(Pose::new(rng.vector(0.3), rng.vector(3.0)))
+        .contacts_enabled(false)
+        .build()
+}
+
+/// Mass, centre of mass and inertia about it (body frame) of a random body.
+type Inertial = (f64, Vector, Matrix);
+
+fn random_body(rng: &mut Rng) -> (RigidBodyBuilder, Inertial) {
+    let mass = rng.uniform(0.05, 5.0);
+    // A random symmetric positive definite inertia: R diag(d) R^T.
+    let rot = Rotation::from_scaled_axis(rng.vector(3.0));
+    let d = Vector::new(
+        rng.uniform(1e-4, 0.1),
+        rng.uniform(1e-4, 0.1),
+        rng.uniform(1e-4, 0.1),
+    );
+    let r = Matrix::from_quat(rot);
+    let inertia = r * Matrix::from_diagonal(d) * r.transpose();
+    let com = rng.vector(0.2);
+    let body = RigidBodyBuilder::dynamic()
+        .translation(rng.vector(1.0))
+        .additional_mass_properties(MassProperties::with_inertia_matrix(com, mass, inertia));
+    (body, (mass, com, inertia))
+}
+
+/// A random tree of `links` bodies on a fixed ground or a free root, with
+/// random generalized coordinates and velocities, kinematics and velocities
+/// up to date.
+struct Tree {
+    bodies: RigidBodySet,
+    joints: MultibodyJointSet,
+    handle: MultibodyJointHandle,
+    inertials: Vec<(RigidBodyHandle, Inertial)>,
+}
+
+fn random_tree(seed: u64, links: usize, chain: bool, free_root: bool) -> Tree {
+    let mut rng = Rng(seed);
+    let mut bodies = RigidBodySet::new();
+    let mut joints = MultibodyJointSet::new();
+    let mut inertials = Vec::new();
+    let root = if free_root {
+        let (b, inertial) = random_body(&mut rng);
+        let h = bodies.insert(b);
+        inertials.push((h, inertial));
+        h
+    } else {
+        bodies.insert(RigidBodyBuilder::fixed())
+    };
+    let mut handles = vec![root];
+    let mut last = None;
+    for i in 0..links {
+        let parent = if chain {
+            handles[i]
+        } else {
+            handles[rng.below(handles.len())]
+        };
+        let (b, inertial) = random_body(&mut rng);
+        let child = bodies.insert(b);
+        inertials.push((child, inertial));
+        let joint = random_joint(&mut rng, chain);
+        // The first joint of a chain is a kinematic revolute, as the rig's drive.
+        let h = if chain && i == 0 {
+            let drive = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
+                .local_frame1(Pose::new(rng.vector(0.3), rng.vector(3.0)))
+                .contacts_enabled(false)
+                .build();
+            joints.insert_kinematic(parent, child, drive, true)
+        } else {
+            joints.insert(parent, child, joint, true)
+        };
+        last = h;
+        handles.push(child);
+    }
+    // Mass properties from the additional ones (there are no colliders).
+    let colliders = ColliderSet::new();
+    for (_, rb) in bodies.iter_mut() {
+        rb.recompute_mass_properties_from_colliders(&colliders);
+    }
+    let handle = last.expect("a tree of at least one joint");
+    let (mb, _) = joints.get_mut(handle).expect("multibody");
+    mb.forward_kinematics(&bodies, true);
+    let ndofs = mb.ndofs();
+    let disp: Vec<f64> = (0..ndofs).map(|_| rng.uniform(-1.0, 1.0)).collect();
+    mb.apply_displacements(&disp);
+    for k in 0..ndofs {
+        mb.generalized_velocity_mut()[k] = rng.uniform(-5.0, 5.0);
+        mb.damping_mut()[k] = rng.uniform(0.0, 2.0);
+    }
+    for l in 0..mb.num_links() {
+        let link = mb.link_mut(l).expect("link");
+        for a in 0..6 {
+            link.joint
+                .set_spring(a, rng.uniform(0.0, 100.0), rng.uniform(-0.1, 0.1));
+        }
+    }
+    mb.forward_kinematics(&bodies, false);
+    mb.update_rigid_bodies(&mut bodies, true);
+    mb.update_velocities(&mut bodies);
+    Tree {
+        bodies,
+        joints,
+        handle,
+        inertials,
+    }
+}
+
+/// The largest entry difference of the two assemblies, over
+/// sqrt(M_ii M_jj) of the plain augmented mass (its entries' natural scale:
+/// |M_ij| <= sqrt(M_ii M_jj) for a positive definite M).
+fn assembly_difference(tree: &mut Tree, dt: f64) -> (f64, usize, f64) {
+    let (mb, _) = tree.joints.get_mut(tree.handle).expect("multibody");
+    mb.update_mass_matrix_with(dt, &tree.bodies, MassMatrixAssembly::Dense);
+    let (m_dense, acc_dense) = (mb.augmented_mass().clone(), mb.acc_augmented_mass().clone());
+    mb.update_mass_matrix_with(dt, &tree.bodies, MassMatrixAssembly::Tree);
+    let (m_tree, acc_tree) = (mb.augmented_mass(), mb.acc_augmented_mass());
+    let n = m_dense.nrows();
+    assert_eq!((m_tree.nrows(), acc_tree.ncols()), (n, n));
+    let mut worst: f64 = 0.0;
+    for i in 0..n {
+        for j in 0..n {
+            let scale = (m_dense[(i, i)] * m_dense[(j, j)]).sqrt();
+            if scale == 0.0 {
+                // The rows and columns of kinematic dofs, moved last, are cleared.
+                assert_eq!((m_tree[(i, j)], acc_tree[(i, j)]), (0.0, 0.0));
+                assert_eq!((m_dense[(i, j)], acc_dense[(i, j)]), (0.0, 0.0));
+                continue;
+            }
+            worst = worst.max((m_tree[(i, j)] - m_dense[(i, j)]).abs() / scale);
+            worst = worst.max((acc_tree[(i, j)] - acc_dense[(i, j)]).abs() / scale);
+        }
+    }
+    // How much the Coriolis and gyroscopic terms weigh (the two matrices differ).
+    let coriolis = (0..n)
+        .flat_map(|i| (0..n).map(move |j| (i, j)))
+        .filter(|&(i, j)| m_dense[(i, i)] * m_dense[(j, j)] > 0.0)
+        .map(|(i, j)| {
+            (acc_dense[(i, j)] - m_dense[(i, j)]).abs() / (m_dense[(i, i)] * m_dense[(j, j)]).sqrt()
+        })
+        .fold(0.0, f64::max);
+    (worst, n, coriolis)
+}
+
+#[test]
+fn tree_assembly_equals_the_dense_one_on_random_chains() {
+    let mut coriolis: f64 = 0.0;
+    for seed in 0..40 {
+        let links = 2 + (seed as usize * 7) % 24;
+        let mut tree = random_tree(seed, links, true, false);
+        let dt = [1e-4, 1e-3, 1e-2][seed as usize % 3];
+        let (worst, n, c) = assembly_difference(&mut tree, dt);
+        coriolis = coriolis.max(c);
+        eprintln!(
+            "seed {seed}: {links} links, {n} dofs, dt {dt:e}: relative difference {worst:.2e}"
+        );
+        assert!(
+            worst < 1e-12,
+            "seed {seed}: {links} links, {n} dofs: relative difference {worst:e}"
+        );
+    }
+    // The linearized Coriolis and gyroscopic terms were compared too.
+    eprintln!("chains: largest Coriolis/gyroscopic entry {coriolis:.3e} (relative)");
+    assert!(coriolis > 1e-3, "{coriolis}");
+}
+
+#[test]
+fn tree_assembly_equals_the_dense_one_on_random_trees() {
+    let mut coriolis: f64 = 0.0;
+    for seed in 100..140 {
+        let links = 1 + (seed as usize * 5) % 20;
+        let free_root = seed % 2 == 0;
+        let mut tree = random_tree(seed, links, false, free_root);
+        let (worst, n, c) = assembly_difference(&mut tree, 2e-3);
+        coriolis = coriolis.max(c);
+        assert!(
+            worst < 1e-12,
+            "seed {seed}: {links} links, {n} dofs, free root {free_root}: relative difference {worst:e}"
+        );
+    }
+    assert!(coriolis > 1e-3, "{coriolis}");
+}
+
+/// Independent of both assemblies: at dt = 0 the augmented mass is the mass
+/// matrix M, and v^T M v / 2 is the bodies' kinetic energy.
+#[test]
+fn mass_matrix_gives_the_kinetic_energy() {
+    for seed in 200..220 {
+        let mut tree = random_tree(seed, 3 + seed as usize % 10, false, seed % 2 == 1);
+        let (mb, _) = tree.joints.get_mut(tree.handle).expect("multibody");
+        // Spring and damping terms vanish at dt = 0; no armature; no kinematic joint here.
+        mb.update_mass_matrix_with(0.0, &tree.bodies, MassMatrixAssembly::Tree);
+        let m = mb.augmented_mass().clone();
+        let v = mb.generalized_velocity().into_owned();
+        let e_matrix = 0.5 * v.dot(&(&m * &v));
+        // The bodies' kinetic energy from the inertials they were made with.
+        let mut e_bodies = 0.0;
+        for (h, (mass, com, inertia)) in &tree.inertials {
+            let rb = &tree.bodies[*h];
+            let v = rb.velocity_at_point(rb.position() * *com);
+            let r = Matrix::from_quat(rb.position().rotation);
+            let w = rb.angvel();
+            let i_w = r * *inertia * r.transpose() * w;
+            e_bodies += 0.5 * mass * v.length_squared() + 0.5 * w.dot(i_w);
+        }
+        assert!(
+            (e_matrix - e_bodies).abs() <= 1e-12 * e_bodies,
+            "seed {seed}: {e_matrix} vs {e_bodies}"
+        );
+    }
+}
