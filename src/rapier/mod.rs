@@ -128,7 +128,11 @@ pub struct RigSim {
     whirl: Unwrap,
     drive_torque: f64,
     gravity_datum: f64,
+    scratch: Scratch,
 }
+
+/// Two vectors over the non-kinematic dofs, kept between steps.
+type Scratch = (nalgebra::DVector<f64>, nalgebra::DVector<f64>);
 
 fn v3(a: [f64; 3]) -> Vector {
     Vector::new(a[0], a[1], a[2])
@@ -287,6 +291,7 @@ impl RigSim {
             whirl: Unwrap::default(),
             drive_torque: 0.0,
             gravity_datum: 0.0,
+            scratch: Scratch::default(),
         };
         sim.set_drive_velocity(0.0);
         sim.sync();
@@ -389,46 +394,67 @@ impl RigSim {
 
     /// The effective mass of the multibody at the rim point along `n`, as the
     /// contact solver sees it (the augmented mass includes the implicit
-    /// springs and damping) \[kg\].
-    fn effective_mass(&self, point: Vector, n: Vector) -> f64 {
+    /// springs and damping) \[kg\]. `scratch` holds the contact's generalized
+    /// direction and its solve (reused from step to step: no allocation).
+    fn effective_mass(&self, point: Vector, n: Vector, scratch: &mut Scratch) -> f64 {
         let (mb, link_id) = self
             .world
             .multibody_joints
             .get(self.joints[self.chain.rotor.body])
             .expect("rotor joint");
+        let fallback = self.chain.bodies[self.chain.rotor.body].mass;
+        let ndofs = mb.ndofs();
+        if mb.augmented_mass().nrows() != ndofs {
+            // Before the first step the factorization does not exist yet.
+            return fallback;
+        }
         let com = self.com(self.chain.rotor.body);
         let jac = mb.body_jacobian(link_id);
         let torque = (point - com).cross(n);
         let f = [n.x, n.y, n.z, torque.x, torque.y, torque.z];
-        let ndofs = mb.ndofs();
-        let mut j = nalgebra::DVector::zeros(ndofs);
-        for c in 0..ndofs {
-            j[c] = (0..6).map(|r| jac[(r, c)] * f[r]).sum();
+        // The factorization is over the non-kinematic dofs, in their order.
+        let kinematic: usize = mb
+            .links()
+            .filter(|l| l.joint.kinematic)
+            .map(|l| l.joint.ndofs())
+            .sum();
+        let nred = ndofs - kinematic;
+        let (jr, x) = (&mut scratch.0, &mut scratch.1);
+        if jr.len() != nred {
+            *jr = nalgebra::DVector::zeros(nred);
+            *x = nalgebra::DVector::zeros(nred);
         }
-        let lu = mb.inv_augmented_mass();
-        let nred = lu.l().nrows();
-        let kept: Vec<usize> = if nred == ndofs {
-            (0..ndofs).collect()
-        } else {
-            (0..ndofs).filter(|&c| c != self.drive_dof).collect()
-        };
-        let fallback = self.chain.bodies[self.chain.rotor.body].mass;
-        if nred != kept.len() {
-            // Before the first step the factorization does not exist yet.
+        let mut k = 0;
+        for link in mb.links().filter(|l| !l.joint.kinematic) {
+            let a = link.assembly_id();
+            for c in a..a + link.joint.ndofs() {
+                jr[k] = (0..6).map(|r| jac[(r, c)] * f[r]).sum();
+                k += 1;
+            }
+        }
+        x.copy_from(jr);
+        if !mb.inv_augmented_mass().solve_mut(x) {
             return fallback;
         }
-        let jr = nalgebra::DVector::from_iterator(kept.len(), kept.iter().map(|&c| j[c]));
-        match lu.solve(&jr) {
-            Some(x) => {
-                let inv = jr.dot(&x);
-                if inv > 0.0 {
-                    1.0 / inv
-                } else {
-                    fallback
-                }
-            }
-            _ => fallback,
+        let inv = jr.dot(x);
+        if inv > 0.0 {
+            1.0 / inv
+        } else {
+            fallback
         }
+    }
+
+    /// How Rapier assembles the multibody's mass matrices: its tree
+    /// assembly (the default of the vendored crate), or its original dense
+    /// sum over the links, the same matrices up to rounding at
+    /// O(links x ndofs^2) (for before/after benchmarks).
+    pub fn set_mass_matrix_assembly(&mut self, assembly: MassMatrixAssembly) {
+        let (mb, _) = self
+            .world
+            .multibody_joints
+            .get_mut(self.joints[0])
+            .expect("drive");
+        mb.set_mass_matrix_assembly(assembly);
     }
 
     /// Advances one step.
@@ -438,7 +464,9 @@ impl RigSim {
         self.reanchor_springs();
         // Contact stiffness K_p through the effective mass at the contact.
         let k = self.hook.contact(&self.world.bodies);
-        let r = self.effective_mass(k.point, k.normal);
+        let mut scratch = std::mem::take(&mut self.scratch);
+        let r = self.effective_mass(k.point, k.normal, &mut scratch);
+        self.scratch = scratch;
         let omega = (self.law.k_p / r).sqrt();
         // Rapier's soft contact is a backward-Euler spring-damper: it adds a
         // numerical damping h K_p (COR 0.88 at dt = 1e-4). Remove all but the
@@ -533,7 +561,7 @@ impl RigSim {
     /// the contact solver sees it \[kg\].
     pub fn contact_effective_mass(&self) -> f64 {
         let k = self.rim();
-        self.effective_mass(k.point, k.normal)
+        self.effective_mass(k.point, k.normal, &mut Scratch::default())
     }
 
     /// World centre of mass of body `i` (from the chain, valid before the first step).
