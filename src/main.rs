@@ -166,6 +166,10 @@ enum Command {
         /// Worker threads of the grid benchmark [default: one per core].
         #[arg(long, value_name = "N", default_value_t = 0)]
         threads: usize,
+        /// With --engine rapier: the rig side by side with another engine
+        /// (mujoco: benches/mujoco_rig.py in its own venv, pinned MuJoCo).
+        #[arg(long, value_name = "ENGINE", value_parser = ["mujoco"])]
+        against: Option<String>,
     },
 }
 
@@ -484,10 +488,29 @@ fn main() -> ExitCode {
                 ExitCode::SUCCESS
             }
         },
+        Command::Bench {
+            reps,
+            against: Some(_),
+            ..
+        } => match drillsim::rapier::bench::against_mujoco(reps.clamp(1, 3)) {
+            Ok(text) => {
+                print!("{text}");
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::FAILURE
+            }
+        },
         Command::Bench { reps, engine, .. } => {
             if engine != "rom" {
                 let (costs, impacts) = drillsim::rapier::bench::suite(reps.clamp(1, 3));
                 print!("{}", drillsim::rapier::bench::report(&costs, &impacts));
+                let acc: Vec<_> = [1e-4, 2e-4]
+                    .iter()
+                    .map(|&dt| drillsim::rapier::bench::accuracy(dt))
+                    .collect();
+                print!("{}", drillsim::rapier::bench::accuracy_report(&acc));
                 if engine == "rapier" {
                     return ExitCode::SUCCESS;
                 }

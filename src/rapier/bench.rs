@@ -4,12 +4,13 @@
 //! sustained contact, and the impact's duration and restitution against dt.
 
 use super::{RapierSettings, RigSim};
+use crate::contact::ContactState;
 use crate::contact::{ContactLaw, FrictionLaw};
 use crate::rig::chain::Chain;
 use crate::rig::urdf::chain_of;
 use crate::rig::Rig;
 use crate::rom::engine::Drive;
-use rapier3d_f64::prelude::Vector;
+use rapier3d_f64::prelude::{MassMatrixAssembly, Vector};
 use std::time::Instant;
 
 /// The cost of stepping one rig.
@@ -25,6 +26,9 @@ pub struct StepCost {
     pub per_step: f64,
     /// Simulated time over wall time.
     pub real_time_factor: f64,
+    /// The same with Rapier's original dense mass-matrix assembly
+    /// (`MassMatrixAssembly::Dense`) \[s\].
+    pub per_step_dense: f64,
 }
 
 /// An elastic impact of the rotor on the wall.
@@ -106,6 +110,35 @@ pub fn impact_on(chain: &Chain, dt: f64, speed: f64) -> Impact {
 /// 73.8 rpm; with `contact` the rotor is pushed outward (a radial 5 N at
 /// its centre) so that it rolls and slides on the wall throughout.
 pub fn step_cost(segments: usize, contact: bool, dt: f64, steps: usize, reps: usize) -> StepCost {
+    let per_step = step_cost_with(segments, contact, dt, steps, reps, MassMatrixAssembly::Tree);
+    let per_step_dense = step_cost_with(
+        segments,
+        contact,
+        dt,
+        steps,
+        reps,
+        MassMatrixAssembly::Dense,
+    );
+    StepCost {
+        segments,
+        contact,
+        dt,
+        per_step,
+        real_time_factor: dt / per_step,
+        per_step_dense,
+    }
+}
+
+/// Median wall time per step of [`step_cost`] with the given assembly of the
+/// mass matrices \[s\].
+pub fn step_cost_with(
+    segments: usize,
+    contact: bool,
+    dt: f64,
+    steps: usize,
+    reps: usize,
+    assembly: MassMatrixAssembly,
+) -> f64 {
     let mut rig = Rig::lab();
     rig.rod.segments = segments;
     let law = ContactLaw {
@@ -129,6 +162,7 @@ pub fn step_cost(segments: usize, contact: bool, dt: f64, steps: usize, reps: us
             Drive::constant_speed(crate::scenario::rpm(73.8)),
             settings,
         );
+        sim.set_mass_matrix_assembly(assembly);
         if contact {
             sim.displace_rotor(rig.clearance(), 0.0);
         }
@@ -146,14 +180,7 @@ pub fn step_cost(segments: usize, contact: bool, dt: f64, steps: usize, reps: us
         std::hint::black_box(sim.sample());
     }
     times.sort_by(f64::total_cmp);
-    let per_step = times[times.len() / 2];
-    StepCost {
-        segments,
-        contact,
-        dt,
-        per_step,
-        real_time_factor: dt / per_step,
-    }
+    times[times.len() / 2]
 }
 
 /// The rig's benchmark suite: step costs for N = 4, 8, 16, 32 without and
@@ -178,15 +205,18 @@ pub fn suite(reps: usize) -> (Vec<StepCost>, Vec<Impact>) {
 
 /// The suite's results as a text table.
 pub fn report(costs: &[StepCost], impacts: &[Impact]) -> String {
-    let mut s = String::from("rig step cost (lab rig, 73.8 rpm)\n  N  contact  dt [s]   per step [ms]  real-time factor\n");
+    let mut s = String::from("rig step cost (lab rig, 73.8 rpm; dense: Rapier's original mass-matrix assembly)\n  N  contact  dt [s]   per step [ms]  real-time factor  dense [ms]  dense RTF  speed-up\n");
     for c in costs {
         s += &format!(
-            "{:>3}  {:<7}  {:<7.1e}  {:>13.4}  {:>16.2}\n",
+            "{:>3}  {:<7}  {:<7.1e}  {:>13.4}  {:>16.2}  {:>10.4}  {:>9.2}  {:>8.2}\n",
             c.segments,
             if c.contact { "yes" } else { "no" },
             c.dt,
             c.per_step * 1e3,
-            c.real_time_factor
+            c.real_time_factor,
+            c.per_step_dense * 1e3,
+            c.dt / c.per_step_dense,
+            c.per_step_dense / c.per_step
         );
     }
     s += "impact at 0.2 m/s (N = 8): duration vs pi sqrt(m_eff/K_p)\n  dt [s]    duration [ms]  expected [ms]  error [%]  restitution\n";
@@ -201,4 +231,404 @@ pub fn report(costs: &[StepCost], impacts: &[Impact]) -> String {
         );
     }
     s
+}
+
+/// The rig's accuracy at one time step (the lab rig, N = 8, the other
+/// settings at their defaults): the figures the speed target is held to,
+/// each against its own reference.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct Accuracy {
+    /// Time step \[s\].
+    pub dt: f64,
+    /// Static lateral stiffness at the disc over the cantilever's 3EI/L^3,
+    /// minus one (settled at dt = 1e-3: a static figure).
+    pub lateral_stiffness_error: f64,
+    /// Static stiffness of the contact (rotor pressed on the wall) over K_p, minus one.
+    pub contact_stiffness_error: f64,
+    /// Impact duration over pi sqrt(m_eff / K_p), minus one.
+    pub impact_duration_error: f64,
+    /// Coefficient of restitution of the impact.
+    pub restitution: f64,
+    /// The same at dt = 2.5e-5.
+    pub restitution_small_dt: f64,
+    /// Whirl over spin while rolling on the wall, over -d/(D-d), minus one.
+    pub rolling_ratio_error: f64,
+    /// Largest slip speed under a tangential load of 0.9 mu_s N \[m/s\].
+    pub stick_creep: f64,
+    /// Numerical damping ratio of the first lateral mode (no physical damping).
+    pub lateral_damping: f64,
+    /// Numerical damping ratio of the first torsional mode (no physical damping).
+    pub torsional_damping: f64,
+}
+
+fn quiet_rig() -> Rig {
+    let mut rig = Rig::lab();
+    rig.imbalance.mass = 0.0;
+    rig
+}
+
+fn law_of(rig: &Rig, mu_s: f64, mu_k: f64) -> ContactLaw {
+    ContactLaw {
+        k_p: rig.shell.contact_stiffness,
+        c_p: rig.shell.contact_damping,
+        friction: FrictionLaw::Switch { mu_s, mu_k },
+    }
+}
+
+fn settings_of(dt: f64, gravity: bool) -> RapierSettings {
+    RapierSettings {
+        dt,
+        gravity,
+        ..RapierSettings::default()
+    }
+}
+
+/// Lateral tip stiffness of the damped rod under 0.1 N at the disc centre,
+/// settled (no gravity) \[N/m\].
+fn settled_lateral_stiffness(dt: f64) -> f64 {
+    let mut rig = quiet_rig();
+    rig.rod.bending_damping = 2.0;
+    rig.rod.torsion_damping = 0.1;
+    let mut sim = RigSim::new(
+        &chain_of(&rig),
+        law_of(&rig, 0.0, 0.0),
+        Drive::constant_speed(0.0),
+        settings_of(dt, false),
+    );
+    let f = 0.1;
+    let c0 = sim.rotor_centre();
+    sim.add_rotor_force(Vector::new(f, 0.0, 0.0), c0);
+    let mut last = f64::INFINITY;
+    for _ in 0..40 {
+        for _ in 0..((5.0 / dt) as usize) {
+            sim.step();
+        }
+        let k = f / (sim.rotor_centre().x - c0.x);
+        if (k / last - 1.0).abs() < 1e-5 {
+            return k;
+        }
+        last = k;
+    }
+    last
+}
+
+/// The rotor pressed on the wall along +x with 10 N (no gravity, top held,
+/// damped rod), settled for 3 s.
+fn pressed(mu_s: f64, mu_k: f64, dt: f64) -> RigSim {
+    let mut rig = quiet_rig();
+    rig.rod.bending_damping = 2.0;
+    rig.rod.torsion_damping = 0.5;
+    let mut sim = RigSim::new(
+        &chain_of(&rig),
+        law_of(&rig, mu_s, mu_k),
+        Drive::constant_speed(0.0),
+        settings_of(dt, false),
+    );
+    sim.displace_rotor(rig.clearance() - 1e-4, 0.0);
+    let c = sim.rotor_centre();
+    sim.add_rotor_force(Vector::new(10.0, 0.0, 0.0), c);
+    for _ in 0..((3.0 / dt) as usize) {
+        sim.step();
+    }
+    sim
+}
+
+/// Wall stiffness of the pressed rotor over K_p, minus one.
+fn contact_stiffness_error(dt: f64) -> f64 {
+    let rig = quiet_rig();
+    let mut sim = pressed(0.0, 0.0, dt);
+    let s = sim.sample();
+    let pen = -sim.rim().gap;
+    let rod = chain_of(&rig).lateral_stiffness() * s.x;
+    (10.0 - rod) / pen / rig.shell.contact_stiffness - 1.0
+}
+
+/// Largest slip speed of the pressed rotor under 0.9 mu_s N at the rim for 0.5 s.
+pub fn stick_creep(dt: f64) -> f64 {
+    let (mu_s, mu_k) = (0.36, 0.3);
+    let mut sim = pressed(mu_s, mu_k, dt);
+    let n0 = sim.contact_forces().normal;
+    let mut creep: f64 = 0.0;
+    for _ in 0..((0.5 / dt) as usize) {
+        let n = sim.contact_forces().normal.max(n0 * 0.5);
+        let k = sim.rim();
+        let c = sim.rotor_centre();
+        sim.clear_rotor_loads();
+        sim.add_rotor_force(Vector::new(10.0, 0.0, 0.0), c);
+        sim.add_rotor_force(Vector::new(0.0, 0.9 * mu_s * n, 0.0), k.point);
+        sim.step();
+        creep = creep.max(sim.sample().v_rel.abs());
+        if sim.contact_forces().state != ContactState::Stick {
+            return f64::INFINITY;
+        }
+    }
+    creep
+}
+
+/// Whirl over spin of the rotor rolling on the wall (pushed out with 20 N,
+/// top at 3 rad/s), over -d/(D-d), minus one.
+pub fn rolling_ratio_error(dt: f64) -> f64 {
+    let rig = quiet_rig();
+    let mut sim = RigSim::new(
+        &chain_of(&rig),
+        law_of(&rig, 1.5, 1.5),
+        Drive::constant_speed(3.0),
+        settings_of(dt, false),
+    );
+    sim.displace_rotor(rig.clearance() - 1e-4, 0.0);
+    let (settle, total) = ((0.5 / dt) as usize, (1.5 / dt) as usize);
+    let (mut w0, mut a0) = (0.0, 0.0);
+    for k in 0..total {
+        let c = sim.rotor_centre();
+        let radial = Vector::new(c.x, c.y, 0.0).normalize();
+        sim.clear_rotor_loads();
+        sim.add_rotor_force(radial * 20.0, c);
+        sim.step();
+        if k == settle {
+            let s = sim.sample();
+            w0 = s.whirl;
+            a0 = s.alpha;
+        }
+    }
+    let s = sim.sample();
+    let want = -rig.bottom_disc.diameter / (rig.shell.inner_diameter - rig.bottom_disc.diameter);
+    (s.whirl - w0) / (s.alpha - a0) / want - 1.0
+}
+
+/// Damping ratio of a free oscillation from its period (upward mean
+/// crossings) and the decay of its amplitude from the second period to the
+/// last.
+fn damping_ratio(t: &[f64], x: &[f64]) -> f64 {
+    let mean = x.iter().sum::<f64>() / x.len() as f64;
+    let mut crossings = Vec::new();
+    for i in 1..x.len() {
+        let (a, b) = (x[i - 1] - mean, x[i] - mean);
+        if a < 0.0 && b >= 0.0 {
+            crossings.push(t[i - 1] + (t[i] - t[i - 1]) * (-a) / (b - a));
+        }
+    }
+    if crossings.len() < 4 {
+        return f64::NAN;
+    }
+    let m = crossings.len();
+    let period = (crossings[m - 1] - crossings[0]) / (m - 1) as f64;
+    let amplitude = |from: f64, to: f64| {
+        t.iter()
+            .zip(x)
+            .filter(|(s, _)| **s >= from && **s < to)
+            .map(|(_, v)| (v - mean).abs())
+            .fold(0.0, f64::max)
+    };
+    let a1 = amplitude(crossings[1], crossings[2]);
+    let a2 = amplitude(crossings[m - 2], crossings[m - 1]);
+    let elapsed = crossings[m - 2] - crossings[1];
+    (a1 / a2).ln() / (std::f64::consts::TAU / period * elapsed)
+}
+
+/// Numerical damping ratio of the first lateral mode: the undamped rod
+/// swinging freely under gravity for 4 s from a 5 mm deflection.
+fn lateral_damping(dt: f64) -> f64 {
+    let rig = quiet_rig();
+    let mut sim = RigSim::new(
+        &chain_of(&rig),
+        law_of(&rig, 0.0, 0.0),
+        Drive::Torque(0.0),
+        settings_of(dt, true),
+    );
+    sim.displace_rotor(0.005, 0.0);
+    let (mut t, mut x) = (Vec::new(), Vec::new());
+    for _ in 0..((4.0 / dt) as usize) {
+        sim.step();
+        t.push(sim.t);
+        x.push(sim.rotor_centre().x);
+    }
+    damping_ratio(&t, &x)
+}
+
+/// Numerical damping ratio of the first torsional mode: the undamped rod,
+/// top held, twisted by a one-step torque impulse and left for 1.5 s.
+fn torsional_damping(dt: f64) -> f64 {
+    let rig = quiet_rig();
+    let mut sim = RigSim::new(
+        &chain_of(&rig),
+        law_of(&rig, 0.0, 0.0),
+        Drive::constant_speed(0.0),
+        settings_of(dt, true),
+    );
+    sim.add_rotor_torque(Vector::new(0.0, 0.0, 0.02 * 1e-4 / dt));
+    let (mut t, mut a) = (Vec::new(), Vec::new());
+    for k in 0..((1.5 / dt) as usize) {
+        if k == 1 {
+            sim.clear_rotor_loads();
+        }
+        sim.step();
+        t.push(sim.t);
+        a.push(sim.sample().alpha);
+    }
+    damping_ratio(&t, &a)
+}
+
+/// The accuracy figures at time step `dt`.
+pub fn accuracy(dt: f64) -> Accuracy {
+    let rig = quiet_rig();
+    let i = impact(dt, 0.2);
+    Accuracy {
+        dt,
+        lateral_stiffness_error: settled_lateral_stiffness(1e-3) / rig.lateral_stiffness() - 1.0,
+        contact_stiffness_error: contact_stiffness_error(dt),
+        impact_duration_error: i.duration / i.expected - 1.0,
+        restitution: i.restitution,
+        restitution_small_dt: impact(2.5e-5, 0.2).restitution,
+        rolling_ratio_error: rolling_ratio_error(dt),
+        stick_creep: stick_creep(dt),
+        lateral_damping: lateral_damping(dt),
+        torsional_damping: torsional_damping(dt),
+    }
+}
+
+/// The accuracy figures as a text table, with the targets.
+pub fn accuracy_report(acc: &[Accuracy]) -> String {
+    let mut s = String::from(
+        "accuracy (lab rig, N = 8; target at dt = 1e-4: stiffness as before, impact within 2 %, \
+         restitution within 0.01 of dt = 2.5e-5, rolling within 0.5 %, creep < 1e-6 m/s)\n  \
+         dt [s]   lateral K [%]  contact K [%]  impact [%]  COR    COR(2.5e-5)  rolling [%]  creep [m/s]  zeta lateral  zeta torsion\n",
+    );
+    for a in acc {
+        s += &format!(
+            "  {:<7.1e}  {:>13.3}  {:>13.3}  {:>10.2}  {:>5.3}  {:>11.3}  {:>11.3}  {:>11.1e}  {:>12.2e}  {:>12.2e}\n",
+            a.dt,
+            100.0 * a.lateral_stiffness_error,
+            100.0 * a.contact_stiffness_error,
+            100.0 * a.impact_duration_error,
+            a.restitution,
+            a.restitution_small_dt,
+            100.0 * a.rolling_ratio_error,
+            a.stick_creep,
+            a.lateral_damping,
+            a.torsional_damping
+        );
+    }
+    s
+}
+
+/// The MuJoCo benchmark's virtual environment: `DRILLSIM_MUJOCO_VENV`, or
+/// `~/.cache/drillsim-mujoco-venv`.
+fn mujoco_venv() -> std::path::PathBuf {
+    match std::env::var_os("DRILLSIM_MUJOCO_VENV") {
+        Some(p) => p.into(),
+        None => std::path::Path::new(&std::env::var_os("HOME").unwrap_or_default())
+            .join(".cache/drillsim-mujoco-venv"),
+    }
+}
+
+/// The pinned MuJoCo of the comparison.
+pub const MUJOCO: &str = "mujoco==4.0.1";
+
+/// Runs `benches/mujoco_rig.py` (making its venv with the pinned MuJoCo if
+/// needed) on `model` at the given segment counts and time steps, and
+/// returns its JSON.
+fn run_mujoco(model: &str, sizes: &[usize], dts: &[f64]) -> Result<serde_json::Value, String> {
+    use std::process::Command;
+    let venv = mujoco_venv();
+    let python = venv.join("bin/python");
+    let ok = Command::new(&python)
+        .args([
+            "-c",
+            "import mujoco, sys; sys.exit(mujoco.__version__ != '4.0.1')",
+        ])
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    if !ok {
+        eprintln!("installing {MUJOCO} into {}", venv.display());
+        let made = Command::new("python3")
+            .args(["-m", "venv"])
+            .arg(&venv)
+            .status()
+            .map_err(|e| format!("python3 -m venv: {e}"))?;
+        let pip = Command::new(venv.join("bin/pip"))
+            .args(["install", "--disable-pip-version-check", "--quiet", MUJOCO])
+            .status()
+            .map_err(|e| format!("pip: {e}"))?;
+        if !(made.success() && pip.success()) {
+            return Err(format!(
+                "could not install {MUJOCO} into {}",
+                venv.display()
+            ));
+        }
+    }
+    let list = |v: Vec<String>| v.join(",");
+    let out = Command::new(&python)
+        .arg(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/benches/mujoco_rig.py"
+        ))
+        .arg(model)
+        .arg(list(sizes.iter().map(|n| n.to_string()).collect()))
+        .arg(list(dts.iter().map(|d| format!("{d:e}")).collect()))
+        .stderr(std::process::Stdio::inherit())
+        .output()
+        .map_err(|e| format!("benches/mujoco_rig.py: {e}"))?;
+    if !out.status.success() {
+        return Err(format!("benches/mujoco_rig.py failed ({})", out.status));
+    }
+    serde_json::from_slice(&out.stdout).map_err(|e| format!("benches/mujoco_rig.py output: {e}"))
+}
+
+/// The rig in drillsim and in MuJoCo side by side (`drillsim bench --engine
+/// rapier --against mujoco`): ms per step and real-time factors free and in
+/// contact at N = 8, 16, 32 and dt = 2e-4, 1e-4, their ratio, and at N = 8
+/// each engine's stick creep and rolling ratio.
+pub fn against_mujoco(reps: usize) -> Result<String, String> {
+    let (sizes, dts) = ([8usize, 16, 32], [2e-4, 1e-4]);
+    let model = concat!(env!("CARGO_MANIFEST_DIR"), "/models/lab-rig.toml");
+    let mj = run_mujoco(model, &sizes, &dts)?;
+    let runs = mj["runs"].as_array().cloned().unwrap_or_default();
+    let mut s = format!(
+        "the lab rig in drillsim (Rapier, patched) and in MuJoCo {} ({} integrator, shell of {} boxes)\n  \
+         N  dt [s]   contact  drillsim [ms]  drillsim RTF  mujoco [ms]  mujoco RTF  RTF ratio\n",
+        mj["mujoco"].as_str().unwrap_or("?"),
+        mj["integrator"].as_str().unwrap_or("?"),
+        mj["ring_boxes"]
+    );
+    let mut accuracy = String::new();
+    for &n in &sizes {
+        for &dt in &dts {
+            let row = runs.iter().find(|r| {
+                r["segments"].as_u64() == Some(n as u64)
+                    && (r["dt"].as_f64().unwrap_or(0.0) / dt - 1.0).abs() < 1e-9
+            });
+            for contact in [false, true] {
+                let steps = if n >= 32 { 1000 } else { 2000 };
+                let ours = step_cost_with(n, contact, dt, steps, reps, MassMatrixAssembly::Tree);
+                let key = if contact { "contact" } else { "free" };
+                let theirs = row
+                    .and_then(|r| r[format!("{key}_per_step")].as_f64())
+                    .unwrap_or(f64::NAN);
+                s += &format!(
+                    "{n:>3}  {dt:<7.1e}  {:<7}  {:>13.4}  {:>12.2}  {:>11.4}  {:>10.2}  {:>9.2}\n",
+                    if contact { "yes" } else { "no" },
+                    ours * 1e3,
+                    dt / ours,
+                    theirs * 1e3,
+                    dt / theirs,
+                    theirs / ours
+                );
+            }
+            if n == 8 {
+                let get = |k: &str| row.and_then(|r| r[k].as_f64()).unwrap_or(f64::NAN);
+                accuracy += &format!(
+                    "  {dt:<7.1e}  {:>15.1e}  {:>13.1e}  {:>18.3}  {:>16.3}\n",
+                    stick_creep(dt),
+                    get("stick_creep"),
+                    100.0 * rolling_ratio_error(dt),
+                    100.0 * get("rolling_ratio_error")
+                );
+            }
+        }
+    }
+    s += "what each gets right at N = 8 (creep: slip speed under 0.9 mu_s N; rolling: whirl/spin vs -d/(D-d))\n  \
+          dt [s]   creep drillsim  creep mujoco  rolling drillsim [%]  rolling mujoco [%]\n";
+    s += &accuracy;
+    Ok(s)
 }
