@@ -108,7 +108,8 @@ def mjcf(rig, n, dt, mu=0.3, contact_k=1.0, integrator=INTEGRATOR):
         f"{body}</body>"
     )
     rs = 0.5 * sh["inner_diameter"]
-    wall = sh["wall"]
+    # Thick boxes (not the 5 mm wall): a deep contact cannot pass through them.
+    wall = 0.05
     half_w = rs * math.tan(math.pi / RING_BOXES) * 1.02
     ring = []
     for i in range(RING_BOXES):
