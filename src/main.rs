@@ -165,6 +165,10 @@ enum Command {
         /// Worker threads of the grid benchmark [default: one per core].
         #[arg(long, value_name = "N", default_value_t = 0)]
         threads: usize,
+        /// With --engine rapier: the rig side by side with another engine
+        /// (mujoco: benches/mujoco_rig.py in its own venv, pinned MuJoCo).
+        #[arg(long, value_name = "ENGINE", value_parser = ["mujoco"])]
+        against: Option<String>,
     },
 }
 
@@ -225,6 +229,7 @@ fn try_main(command: Command) -> Result<(), Failure> {
             engine,
             grid,
             threads,
-        } => cli::bench(reps, &engine, grid.as_deref(), threads),
+            against,
+        } => cli::bench(reps, &engine, grid.as_deref(), threads, against.is_some()),
     }
 }
