@@ -240,7 +240,21 @@ pub fn reduce(
 }
 
 /// `drillsim bench`: the engine timings, or with `grid` the Figs. 4.6-4.8 sweep.
-pub fn bench(reps: usize, engine: &str, grid: Option<&str>, threads: usize) -> Result<(), Failure> {
+pub fn bench(
+    reps: usize,
+    engine: &str,
+    grid: Option<&str>,
+    threads: usize,
+    against_mujoco: bool,
+) -> Result<(), Failure> {
+    if against_mujoco {
+        let text = bench::rapier::against_mujoco(reps.clamp(1, 3)).map_err(|e| Failure {
+            code: 1,
+            msg: e.to_string(),
+        })?;
+        print!("{text}");
+        return Ok(());
+    }
     if let Some(model) = grid {
         let (b, r) = bench::figs_grid(model, threads).map_err(refused)?;
         print!("{}", bench::grid_line(&b, &r));
@@ -249,6 +263,11 @@ pub fn bench(reps: usize, engine: &str, grid: Option<&str>, threads: usize) -> R
     if engine != "rom" {
         let (costs, impacts) = bench::rapier::suite(reps.clamp(1, 3));
         print!("{}", bench::rapier::report(&costs, &impacts));
+        let acc: Vec<_> = [1e-4, 2e-4]
+            .iter()
+            .map(|&dt| bench::rapier::accuracy(dt))
+            .collect();
+        print!("{}", bench::rapier::accuracy_report(&acc));
     }
     if engine != "rapier" {
         print!("{}", bench::rom_table(&bench::rom_suite(reps.max(1))));

@@ -10,6 +10,7 @@ mod exact3_grid;
 mod layers;
 mod physics;
 mod rapier_rig;
+mod rapier_speed;
 mod rerun_client;
 mod support;
 mod sweep;
