@@ -141,18 +141,13 @@ pub fn rom_default_scenario() -> Scenario {
     .expect("the embedded rom default scenario is valid")
 }
 
-fn system<L: Lagrangian<N>, const N: usize>(
-    sc: &Scenario,
-    model: L,
-    paper_sign: f64,
-) -> RomSystem<L, N> {
+fn system<L: Lagrangian<N>, const N: usize>(sc: &Scenario, model: L) -> RomSystem<L, N> {
     let p = &sc.params;
     RomSystem {
         model,
         law: sc.law,
         drive: sc.drive,
         clearance: p.clearance(),
-        paper_sign,
         paper_params: (p.i2, p.m, p.rotor_diameter, p.k_t, p.k_tor),
         dof: PhantomData,
     }
@@ -184,7 +179,6 @@ pub fn run_into(sc: &Scenario, sink: &mut dyn Sink) -> std::io::Result<RunReport
                     p,
                     variant: TwoSectionVariant::Melakhessou,
                 },
-                1.0,
             ),
             sc,
             sink,
@@ -196,13 +190,12 @@ pub fn run_into(sc: &Scenario, sink: &mut dyn Sink) -> std::io::Result<RunReport
                     p,
                     variant: TwoSectionVariant::Liao,
                 },
-                -1.0,
             ),
             sc,
             sink,
         )?,
-        ModelKind::Liao5 => go(&system(sc, Tilt5 { p }, -1.0), sc, sink)?,
-        ModelKind::Exact4 | ModelKind::Exact3 => go(&system(sc, Cartesian { p }, -1.0), sc, sink)?,
+        ModelKind::Liao5 => go(&system(sc, Tilt5 { p }), sc, sink)?,
+        ModelKind::Exact4 | ModelKind::Exact3 => go(&system(sc, Cartesian { p }), sc, sink)?,
         ModelKind::Rapier => {
             let setup = sc.rig.as_ref().expect("a rapier scenario carries its rig");
             let settings = crate::multibody::RapierSettings {

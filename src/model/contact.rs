@@ -7,7 +7,8 @@
 //! Tangential, three variants ([`FrictionLaw`]):
 //! - [`FrictionLaw::Paper`]: eqs. 3.25-3.27 (4.4-4.5 for the 3-DOF model) as printed:
 //!   Coulomb sliding `mu F_n` against the slip velocity, and the printed
-//!   "equilibrium" force when the slip velocity is exactly zero (within `v_zero`).
+//!   "equilibrium" (pure rolling) force when the slip velocity is exactly zero
+//!   (within `v_zero`), both as physical forces on the rotor.
 //! - [`FrictionLaw::Switch`] (default): stick-slip with static and kinetic
 //!   coefficients after Leine and Nijmeijer's switch model, made event-driven:
 //!   in stick the engine holds the slip velocity at zero with the constraint

@@ -22,10 +22,6 @@ pub struct RomSystem<L, const N: usize> {
     pub drive: Drive,
     /// Radial clearance `delta = (D - d)/2` \[m\].
     pub clearance: f64,
-    /// The printed "equilibrium" friction force of the `paper` law (eq. 3.27 /
-    /// 4.4) is written for the dissertation's sign convention; +1 for
-    /// Melakhessou's virtual work (B.15), -1 for the modified model's (3.6).
-    pub paper_sign: f64,
     /// Parameters the `paper` law's equilibrium force needs: `(I2, m, d, K_t, K_tor)`.
     pub paper_params: (f64, f64, f64, f64, f64),
     /// The model's number of coordinates.
@@ -65,19 +61,24 @@ pub struct Evaluation<const N: usize> {
 }
 
 impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
+    /// The `paper` law's "equilibrium" (pure rolling) friction force, eq. 3.27
+    /// (4.4 under a speed drive), as the physical force on the rotor, the sign
+    /// its sliding branch 3.26 has: for the modified model without imbalance it
+    /// is the force that holds `V_rel' = 0` (at rest for 3.27; at `rho' = 0`
+    /// for 4.4, whose printed denominator `d/2 - gamma` is a typo for 3.27's
+    /// `d/2 + gamma`, see `docs/equations.md`).
     pub(crate) fn paper_equilibrium(&self, kin: &Kinematics) -> f64 {
         let (i2, m, d, k_t, k_tor) = self.paper_params;
         let gamma = 2.0 * i2 / (m * d);
-        let printed = match self.drive {
+        match self.drive {
             // Eq. 3.27.
             Drive::Torque(tau) => -tau / (gamma + 0.5 * d),
             // Eq. 4.4, with omega t the prescribed stator angle.
             Drive::Speed { .. } => {
                 let phi = kin.whirl - kin.theta;
-                (gamma * k_t * kin.rho * phi - k_tor * (kin.theta - kin.alpha)) / (0.5 * d - gamma)
+                (gamma * k_t * kin.rho * phi - k_tor * (kin.theta - kin.alpha)) / (0.5 * d + gamma)
             }
-        };
-        self.paper_sign * printed
+        }
     }
 
     /// Under a speed drive, replaces the stator row and column of the mass matrix

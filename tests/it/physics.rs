@@ -395,3 +395,60 @@ fn exact_models_run_every_rom_scenario() {
     }
     assert!(n >= 15, "{n}");
 }
+
+/// Issue 14, item 13: the `paper` law's stick branch (eq. 3.27, 4.4 under a
+/// speed drive) is the force of pure rolling, so a rotor that starts rolling
+/// without slip in contact, with `|V_rel| <= v_zero`, stays so: the slip
+/// velocity stays at zero (it grew at 1.64 m/s^2 on liao4 and the contact
+/// slid on liao3 when the force had the wrong sign). No imbalance, the rotor
+/// pressed on the wall by its bent rod (`rho0` beyond the clearance), at rest.
+/// Fixed-step RK4 as the dissertation integrates the printed law (with the
+/// wrong sign the slip is held at `v_zero` in a sliding mode that the
+/// adaptive integrator cannot get through).
+#[test]
+fn a_stuck_rotor_under_the_paper_law_keeps_zero_slip() {
+    let p = drillsim::model::params::TABLE_3_3.params;
+    let delta = p.clearance();
+    for (model, rho0, drive, start) in [
+        // The motor torque of Table 3.3 on the rotor (eq. 3.6); 3.27 is exact at rest.
+        ("rom.liao4", 0.04, "torque = 0.0205", ""),
+        // Stator held (omega = 0), the rod twisted and bent: 4.4 is exact at rho' = 0.
+        (
+            "rom.liao3",
+            0.05,
+            "speed_rpm = 0.0",
+            "alpha = 0.01\nphi = 0.01\n",
+        ),
+    ] {
+        // Radial equilibrium in contact: K_r (rho - rho0) + K_p (rho - delta) = 0.
+        let rho = (p.k_r * rho0 + p.k_p * delta) / (p.k_r + p.k_p);
+        let sc = scenario(&format!(
+            "schema = 1\nmodel = \"{model}\"\nduration = 0.002\n[rig]\ntable = \"table-3.3\"\nm_b = 0.0\nrho0 = {rho0}\n\
+             [contact]\nlaw = \"paper\"\nmu = 0.9\nv_zero = 1e-3\n[drive]\n{drive}\n\
+             [initial]\nrho = {rho:?}\n{start}[integrator]\nmethod = \"rk4\"\ndt = 1e-5\n\
+             [output]\nsample_rate = 10000.0\ntransient = 0.0\n"
+        ));
+        let m = run(&sc);
+        assert!(
+            m.samples[0].f_t.abs() > 0.1,
+            "{model}: the test needs a rolling force"
+        );
+        for s in &m.samples {
+            assert_eq!(
+                s.state,
+                ContactState::Stick,
+                "{model} slides at t = {}",
+                s.t
+            );
+            // 3.27 leaves out the twist and bending that build up as the rotor
+            // rolls: on liao4 the slip creeps as t^3 (8.4e-7 m/s after 2 ms).
+            assert!(
+                s.v_rel.abs() < 1e-5,
+                "{model}: slip {} m/s at t = {} (F_t = {} N)",
+                s.v_rel,
+                s.t,
+                s.f_t
+            );
+        }
+    }
+}
