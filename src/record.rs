@@ -15,7 +15,9 @@ pub struct Sample {
     pub x: f64,
     /// Rotor centre \[m\].
     pub y: f64,
-    /// Radial position of the rotor centre \[m\].
+    /// Radial position of the rotor centre \[m\]; on the polar models the
+    /// signed coordinate `rho` (negative after a pass through the axis, the
+    /// centre then at `|rho|` on the far side).
     pub rho: f64,
     /// Radial velocity \[m/s\].
     pub rho_dot: f64,

@@ -76,7 +76,8 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
             // Eq. 4.4, with omega t the prescribed stator angle.
             Drive::Speed { .. } => {
                 let phi = kin.whirl - kin.theta;
-                (gamma * k_t * kin.rho * phi - k_tor * (kin.theta - kin.alpha)) / (0.5 * d + gamma)
+                (gamma * k_t * kin.rho.abs() * phi - k_tor * (kin.theta - kin.alpha))
+                    / (0.5 * d + gamma)
             }
         }
     }
@@ -196,11 +197,10 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
             return Mode::PerEvaluation;
         }
         let g = self.model.contact_geometry(&y.q, &y.v);
-        let k = self.model.kinematics(&y.q, &y.v);
         if g.rho <= self.clearance
             || self
                 .law
-                .normal_force_unclamped(g.rho - self.clearance, k.rho_dot)
+                .normal_force_unclamped(g.rho - self.clearance, g.rho_dot)
                 <= 0.0
         {
             return Mode::Free;
@@ -253,7 +253,7 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
             // positive: max(delta - rho, -F_n,unclamped / K_p).
             Mode::Free => {
                 let gap = if self.law.c_p > 0.0 {
-                    let k = self.model.kinematics(&y.q, &y.v);
+                    let k = self.model.contact_geometry(&y.q, &y.v);
                     let g = self.clearance - k.rho;
                     g.max(g - self.law.c_p / self.law.k_p * k.rho_dot)
                 } else {

@@ -46,9 +46,9 @@ pub struct Eom<const N: usize> {
 /// Where the rotor touches the shell, as seen from the generalized coordinates.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactGeometry<const N: usize> {
-    /// Radial position of the rotor centre `rho`.
+    /// Distance of the rotor centre from the axis `|rho|` (the gap is `rho - delta`).
     pub rho: f64,
-    /// Its rate `rho'`.
+    /// Its rate.
     pub rho_dot: f64,
     /// `d rho / d q`: the normal force `F_n` acts as `-F_n grad_rho`.
     pub grad_rho: [f64; N],
@@ -67,7 +67,9 @@ pub struct Kinematics {
     pub x: f64,
     /// Rotor centre in the shell frame \[m\].
     pub y: f64,
-    /// Radial position `rho` \[m\].
+    /// Radial position `rho` \[m\]: the polar models' signed coordinate
+    /// (negative after a pass through the axis, the centre then at `|rho|` on
+    /// the far side; the contact uses [`ContactGeometry::rho`]).
     pub rho: f64,
     /// Radial velocity \[m/s\].
     pub rho_dot: f64,
@@ -107,7 +109,7 @@ pub trait Lagrangian<const N: usize> {
     /// Rayleigh dissipation function `R(q, q')`, quadratic in `q'`.
     fn dissipation<D: Scalar>(&self, q: &[D; N], v: &[D; N]) -> D;
 
-    /// Radial position of the rotor centre.
+    /// Distance of the rotor centre from the axis (`|rho|`; the contact gap is `rho - delta`).
     fn rho<D: Scalar>(&self, q: &[D; N]) -> D;
 
     /// Slip velocity of the rotor's contact point on the shell, linear in `q'`.

@@ -12,6 +12,15 @@
 use super::{ContactGeometry, Eom, Kinematics, Lagrangian, PolarState, Scalar};
 use crate::model::params::RomParams;
 
+/// `|x|` of a scalar or dual number (derivative `sign(x)`, taken as +1 at 0).
+fn abs<D: Scalar>(x: D) -> D {
+    if x < 0.0 {
+        -x
+    } else {
+        x
+    }
+}
+
 /// Which variant of the two-section model of Sec. 3.1.2 / App. B.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TwoSectionVariant {
@@ -29,7 +38,11 @@ pub enum TwoSectionVariant {
 ///      + m_b e alpha' (rho w cos b - rho' sin b)`, `w = theta' + phi'`, `b = alpha - theta - phi`;
 /// `U = 1/2 K_r (rho - rho0)^2 + 1/2 K_t (rho phi)^2 + 1/2 K_tor (alpha - theta)^2`;
 /// `R = 1/2 c_r rho'^2 + 1/2 c_t (rho phi')^2 + 1/2 c_tor (alpha' - theta')^2`;
-/// `V_rel = rho (theta' + phi') + R alpha'`.
+/// `V_rel = |rho| (theta' + phi') + R alpha'`.
+///
+/// `rho` is signed: a radial pass through the axis goes on to `rho < 0`, the
+/// rotor centre then at `|rho|` on the far side (whirl angle `theta + phi + pi`);
+/// the contact uses `|rho|` (gap `|rho| - delta`, normal `sign(rho)`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TwoSection {
     /// Lumped parameters.
@@ -94,11 +107,11 @@ impl Lagrangian<4> for TwoSection {
     }
 
     fn rho<D: Scalar>(&self, q: &[D; 4]) -> D {
-        q[0]
+        abs(q[0])
     }
 
     fn slip_velocity<D: Scalar>(&self, q: &[D; 4], v: &[D; 4]) -> D {
-        q[0] * (v[1] + v[2]) + v[3] * self.p.rotor_radius()
+        abs(q[0]) * (v[1] + v[2]) + v[3] * self.p.rotor_radius()
     }
 
     fn stator_index(&self) -> usize {
@@ -172,13 +185,16 @@ impl Lagrangian<4> for TwoSection {
 
     fn contact_geometry(&self, q: &[f64; 4], v: &[f64; 4]) -> ContactGeometry<4> {
         let r = self.p.rotor_radius();
+        // The contact is on the side of the centre: |rho|, normal sign(rho).
+        let s = if q[0] < 0.0 { -1.0 } else { 1.0 };
+        let rho = s * q[0];
         ContactGeometry {
-            rho: q[0],
-            rho_dot: v[0],
-            grad_rho: [1.0, 0.0, 0.0, 0.0],
-            slip: q[0] * (v[1] + v[2]) + r * v[3],
-            slip_jacobian: [0.0, q[0], q[0], r],
-            slip_bias: v[0] * (v[1] + v[2]),
+            rho,
+            rho_dot: s * v[0],
+            grad_rho: [s, 0.0, 0.0, 0.0],
+            slip: rho * (v[1] + v[2]) + r * v[3],
+            slip_jacobian: [0.0, rho, rho, r],
+            slip_bias: s * v[0] * (v[1] + v[2]),
         }
     }
 }
@@ -191,7 +207,8 @@ impl Lagrangian<4> for TwoSection {
 /// so `T_b = 1/2 m_b (X'^2 + Y'^2 + Y^2 psi'^2)`. The rest is the modified 4-DOF
 /// model plus `1/2 I3 psi'^2`; the potential is eq. 3.42 (no restoring moment on
 /// the tilt). From the virtual work 3.43 the friction works on
-/// `V_rel = R (alpha' + psi') + rho (theta' + phi' + psi')`.
+/// `V_rel = R (alpha' + psi') + rho (theta' + phi' + psi')` (with `|rho|`, as
+/// in [`TwoSection`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tilt5 {
     /// Lumped parameters.
@@ -237,11 +254,11 @@ impl Lagrangian<5> for Tilt5 {
     }
 
     fn rho<D: Scalar>(&self, q: &[D; 5]) -> D {
-        q[0]
+        abs(q[0])
     }
 
     fn slip_velocity<D: Scalar>(&self, q: &[D; 5], v: &[D; 5]) -> D {
-        (v[3] + v[4]) * self.p.rotor_radius() + q[0] * (v[1] + v[2] + v[4])
+        (v[3] + v[4]) * self.p.rotor_radius() + abs(q[0]) * (v[1] + v[2] + v[4])
     }
 
     fn stator_index(&self) -> usize {

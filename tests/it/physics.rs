@@ -452,3 +452,59 @@ fn a_stuck_rotor_under_the_paper_law_keeps_zero_slip() {
         }
     }
 }
+
+/// Issue 14, item 16: with the signed `rho` of the polar models a radial
+/// pass through the axis reaches the far wall at `rho = -delta`, where the
+/// contact must push back (it went 18 mm through the shell). Frictionless
+/// contact, no imbalance, stator and rotor at rest: a purely radial motion
+/// along one diameter, whose deepest penetration follows from the energy.
+#[test]
+fn a_radial_pass_through_the_axis_bounces_off_the_far_wall() {
+    for model in ["rom.liao4", "rom.melakhessou4", "rom.liao5"] {
+        let sc = scenario(&format!(
+            "schema = 1\nmodel = \"{model}\"\nduration = 0.3\n[rig]\ntable = \"table-3.3\"\nm_b = 0.0\n\
+             [contact]\nmu_s = 0.0\nmu_k = 0.0\n[drive]\ntorque = 0.0\n\
+             [initial]\nrho = 0.019\nrho_dot = -0.35\n[integrator]\nrtol = 1e-11\natol = 1e-13\n\
+             [output]\nsample_rate = 10000.0\ntransient = 0.0\n"
+        ));
+        let p = sc.params;
+        let delta = p.clearance();
+        let m = run(&sc);
+        // Energy: 1/2 m v^2 = 1/2 K_r (delta + pen + rho0)^2 + 1/2 K_p pen^2 at the deepest point.
+        let e0 = 0.5 * p.m * 0.35f64.powi(2);
+        let pen = {
+            let (a, b, c) = (
+                0.5 * (p.k_r + p.k_p),
+                p.k_r * (delta + p.rho0),
+                0.5 * p.k_r * (delta + p.rho0).powi(2) - e0,
+            );
+            (-b + (b * b - 4.0 * a * c).sqrt()) / (2.0 * a)
+        };
+        assert!(
+            pen > 1e-4,
+            "{model}: the test must reach the far wall ({pen})"
+        );
+        let (i_min, deepest) = m
+            .samples
+            .iter()
+            .enumerate()
+            .min_by(|a, b| a.1.rho.total_cmp(&b.1.rho))
+            .unwrap();
+        assert!(
+            (deepest.rho + delta + pen).abs() < 2e-3 * pen,
+            "{model}: deepest rho {} m, expected -(delta + {pen:e}) = {} m",
+            deepest.rho,
+            -(delta + pen)
+        );
+        assert_ne!(deepest.state, ContactState::Free, "{model}");
+        assert!(deepest.f_n > 0.0, "{model}");
+        // It comes back, and the frictionless bounce keeps the energy.
+        let back = &m.samples[i_min + 100];
+        assert!(
+            back.rho > deepest.rho && back.rho_dot > 0.0,
+            "{model}: {back:?}"
+        );
+        let drift = energy_drift(&m);
+        assert!(drift < 1e-7, "{model}: relative energy drift {drift:e}");
+    }
+}
