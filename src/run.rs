@@ -147,6 +147,7 @@ fn system<L: Lagrangian<N>, const N: usize>(sc: &Scenario, model: L) -> RomSyste
         model,
         law: sc.law,
         drive: sc.drive,
+        rotor_torque: sc.rotor_torque,
         clearance: p.clearance(),
         paper_params: (p.i2, p.m, p.rotor_diameter, p.k_t, p.k_tor),
         dof: PhantomData,

@@ -20,6 +20,10 @@ pub struct RomSystem<L, const N: usize> {
     pub law: ContactLaw,
     /// The drive.
     pub drive: Drive,
+    /// A motor torque on the rotor \[N m\] beside a prescribed stator speed
+    /// (eq. 4.3's `M_ext`, virtual work `M_ext delta alpha` on the model's
+    /// [`Lagrangian::rotor_index`]); 0 without one.
+    pub rotor_torque: f64,
     /// Radial clearance `delta = (D - d)/2` \[m\].
     pub clearance: f64,
     /// Parameters the `paper` law's equilibrium force needs: `(I2, m, d, K_t, K_tor)`.
@@ -73,10 +77,13 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
         match self.drive {
             // Eq. 3.27.
             Drive::Torque(tau) => -tau / (gamma + 0.5 * d),
-            // Eq. 4.4, with omega t the prescribed stator angle.
+            // Eq. 4.4, with omega t the prescribed stator angle, and the rotor
+            // torque as in 3.27 (the rolling force from the energies).
             Drive::Speed { .. } => {
                 let phi = kin.whirl - kin.theta;
-                (gamma * k_t * kin.rho.abs() * phi - k_tor * (kin.theta - kin.alpha))
+                (gamma * k_t * kin.rho.abs() * phi
+                    - k_tor * (kin.theta - kin.alpha)
+                    - self.rotor_torque)
                     / (0.5 * d + gamma)
             }
         }
@@ -129,6 +136,7 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
         if let Drive::Torque(tau) = self.drive {
             force[ti] += tau;
         }
+        force[self.model.rotor_index()] += self.rotor_torque;
         // The linear system, with theta'' = a(t) under a speed drive.
         let mut b = force;
         let (a, jac) = self.constrain_stator(t, eom.mass, g.slip_jacobian, &mut b);

@@ -121,6 +121,10 @@ pub trait Lagrangian<const N: usize> {
     /// Index of the coordinate the drive torque `M_ext` works on (its virtual work `M_ext delta q_i`).
     fn torque_index(&self) -> usize;
 
+    /// Index of the rotor angle `alpha` (a motor torque on the rotor beside a
+    /// prescribed stator speed works on it, eq. 4.3).
+    fn rotor_index(&self) -> usize;
+
     /// The record's view of a state.
     fn kinematics(&self, q: &[f64; N], v: &[f64; N]) -> Kinematics;
 

@@ -125,6 +125,10 @@ impl Lagrangian<4> for TwoSection {
         }
     }
 
+    fn rotor_index(&self) -> usize {
+        3
+    }
+
     fn kinematics(&self, q: &[f64; 4], v: &[f64; 4]) -> Kinematics {
         let whirl = q[1] + q[2];
         Kinematics {
@@ -269,6 +273,10 @@ impl Lagrangian<5> for Tilt5 {
         3
     }
 
+    fn rotor_index(&self) -> usize {
+        3
+    }
+
     fn kinematics(&self, q: &[f64; 5], v: &[f64; 5]) -> Kinematics {
         let mut k = self
             .base()
@@ -365,6 +373,10 @@ impl Lagrangian<4> for Cartesian {
 
     fn torque_index(&self) -> usize {
         2
+    }
+
+    fn rotor_index(&self) -> usize {
+        3
     }
 
     fn kinematics(&self, q: &[f64; 4], v: &[f64; 4]) -> Kinematics {

@@ -1,5 +1,6 @@
 //! The `[drive]` table: exactly one of a constant speed, a constant torque
-//! or a speed ramp, as the model allows.
+//! or a speed ramp, as the model allows, and beside a prescribed stator
+//! speed a motor torque on the rotor (`rotor_torque`, eq. 4.3's `M_ext`).
 
 use super::check::{Checker, ScenarioError};
 use super::ModelKind;
@@ -12,6 +13,7 @@ pub(super) struct RawDrive {
     pub(super) speed_rpm: Option<f64>,
     pub(super) torque: Option<f64>,
     pub(super) ramp: Option<RawRamp>,
+    pub(super) rotor_torque: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -22,12 +24,13 @@ pub(super) struct RawRamp {
     pub(super) duration: f64,
 }
 
-/// Checks the `[drive]` table of a scenario of `model`.
+/// Checks the `[drive]` table of a scenario of `model`: the drive, and the
+/// motor torque on the rotor \[N m\] (0 when not given).
 pub(super) fn parse(
     c: &Checker<'_>,
     d: &RawDrive,
     model: ModelKind,
-) -> Result<Drive, ScenarioError> {
+) -> Result<(Drive, f64), ScenarioError> {
     let given: Vec<&str> = [
         ("speed_rpm", d.speed_rpm.is_some()),
         ("torque", d.torque.is_some()),
@@ -82,7 +85,39 @@ pub(super) fn parse(
         };
         return Err(c.err(&key, "", rule));
     }
-    Ok(drive)
+    let rotor_torque = match d.rotor_torque {
+        None => 0.0,
+        Some(x) => rotor_torque(c, x, model)?,
+    };
+    Ok((drive, rotor_torque))
+}
+
+/// Checks `[drive] rotor_torque = x`: finite, and only beside the prescribed
+/// stator speed of `rom.liao3` / `rom.exact3` (the other models are refused
+/// with the reason).
+fn rotor_torque(c: &Checker<'_>, x: f64, model: ModelKind) -> Result<f64, ScenarioError> {
+    let x = c.finite("drive.rotor_torque", x)?;
+    let why = match model {
+        ModelKind::Liao3 | ModelKind::Exact3 => None,
+        ModelKind::Liao4 | ModelKind::Liao5 => {
+            Some("its drive `torque` already works on the rotor (alpha)")
+        }
+        ModelKind::Melakhessou4 | ModelKind::Exact4 => {
+            Some("it is driven by `torque` on the stator and takes no second torque")
+        }
+        ModelKind::Rapier => Some("the rig takes no rotor torque from a scenario"),
+    };
+    if let Some(why) = why {
+        return Err(c.err(
+            "drive.rotor_torque",
+            x,
+            format!(
+                "a motor torque on the rotor goes with a prescribed stator speed (rom.liao3, rom.exact3); `{}`: {why}",
+                model.name()
+            ),
+        ));
+    }
+    Ok(x)
 }
 
 #[cfg(test)]
@@ -124,5 +159,45 @@ mod tests {
         );
         let e = refused(&ramp.replace("duration = 1.0 }", "duration = 0.0 }"));
         assert_eq!(e.key, "drive.ramp.duration");
+    }
+
+    #[test]
+    fn a_rotor_torque_goes_with_a_prescribed_stator_speed() {
+        let sc = on_table_3_3(&rom("")).unwrap();
+        assert_eq!(sc.rotor_torque, 0.0, "none when not given");
+        let liao3 = rom("")
+            .replace("rom.liao4", "rom.liao3")
+            .replace("torque = 0.02", "speed_rpm = 30.0");
+        for model in ["rom.liao3", "rom.exact3"] {
+            let text = format!("{liao3}rotor_torque = 0.0205\n").replace("rom.liao3", model);
+            let sc = on_table_3_3(&text).unwrap();
+            assert_eq!(sc.rotor_torque, 0.0205, "{model}");
+            assert_eq!(sc.drive, Drive::constant_speed(rpm(30.0)), "{model}");
+        }
+        let e = refused(&format!("{liao3}rotor_torque = nan\n"));
+        assert_eq!((e.key.as_str(), e.line), ("drive.rotor_torque", Some(9)));
+        assert!(e.rule.contains("finite"), "{e}");
+        for (model, why) in [
+            ("rom.liao4", "already works on the rotor"),
+            ("rom.liao5", "already works on the rotor"),
+            ("rom.melakhessou4", "on the stator"),
+            ("rom.exact4", "on the stator"),
+        ] {
+            let text = format!(
+                "{}rotor_torque = 0.0205\n",
+                rom("").replace("rom.liao4", model)
+            );
+            let e = refused(&text);
+            assert_eq!(
+                (e.key.as_str(), e.value.as_str(), e.line),
+                ("drive.rotor_torque", "0.0205", Some(9)),
+                "{model}"
+            );
+            assert!(
+                e.rule.contains("prescribed stator speed") && e.rule.contains(model),
+                "{e}"
+            );
+            assert!(e.rule.contains(why), "{e}");
+        }
     }
 }

@@ -25,6 +25,7 @@
 //! pair = "rubber-aluminium"    # or mu_s / mu_k (switch), mu (paper, regularized)
 //! [drive]
 //! speed_rpm = 55.6             # or torque = 0.0205 (N m), or ramp = { from_rpm, to_rpm, duration }
+//! rotor_torque = 0.0205        # N m on the rotor beside the stator speed (rom.liao3, rom.exact3; eq. 4.3)
 //! [initial]
 //! rho = 0.019                  # and theta, phi, alpha, psi and their rates *_dot
 //! [integrator]
@@ -142,6 +143,10 @@ pub struct Scenario {
     pub law: ContactLaw,
     /// The drive.
     pub drive: Drive,
+    /// Motor torque on the rotor \[N m\] beside the prescribed stator speed of
+    /// `rom.liao3` / `rom.exact3` (`[drive] rotor_torque`, eq. 4.3's `M_ext`);
+    /// 0 when not given.
+    pub rotor_torque: f64,
     /// Initial state in polar terms.
     pub initial: PolarState,
     /// Integrator settings.
@@ -284,6 +289,7 @@ pub struct Parsed {
     friction: FrictionLaw,
     damping: Option<f64>,
     drive: Drive,
+    rotor_torque: f64,
     initial: initial::Initial,
     integrator: Integrator,
     sample_rate: f64,
@@ -338,6 +344,7 @@ impl Parsed {
             params,
             law,
             drive: self.drive,
+            rotor_torque: self.rotor_torque,
             initial,
             integrator: self.integrator,
             duration: self.duration,
@@ -395,7 +402,7 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Parsed, ScenarioError
     let duration = c.positive("duration", raw.duration)?;
     let rig = rig::parse(&c, &raw.rig, raw.rapier.as_ref(), model)?;
     let (friction, damping) = contact::parse(&c, &raw.contact)?;
-    let drive = drive::parse(&c, &raw.drive, model)?;
+    let (drive, rotor_torque) = drive::parse(&c, &raw.drive, model)?;
     if model == ModelKind::Rapier && matches!(friction, FrictionLaw::Paper { .. }) {
         return Err(c.err(
             "contact.law",
@@ -423,6 +430,7 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Parsed, ScenarioError
         friction,
         damping,
         drive,
+        rotor_torque,
         initial,
         integrator,
         sample_rate,

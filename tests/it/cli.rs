@@ -99,6 +99,31 @@ fn bad_input_is_refused_with_key_value_rule_and_line() {
         &["drive.torque", "speed"],
     );
     refused(&GOOD.replace("schema = 1", "schema = 7"), &["schema"]);
+    // A motor torque on the rotor goes with a prescribed stator speed only.
+    refused(
+        &format!("{GOOD}rotor_torque = 0.0205\n"),
+        &["drive.rotor_torque", "0.0205", "rom.liao3", ":11:"],
+    );
+    let liao3 = GOOD
+        .replace("model = \"rom.liao4\"", "model = \"rom.liao3\"")
+        .replace("torque = 0.0205", "speed_rpm = 30.0");
+    refused(
+        &format!("{liao3}rotor_torque = nan\n"),
+        &["drive.rotor_torque", "NaN", "finite", ":11:"],
+    );
+    refused(
+        &format!("{liao3}rotor_torque = \"strong\"\n"),
+        &["drive.rotor_torque", ":11:"],
+    );
+    refused(
+        &format!(
+            "{}rotor_torque = 0.0205\n",
+            liao3
+                .replace("rom.liao3", "rom.exact4")
+                .replace("speed_rpm = 30.0", "torque = 0.0")
+        ),
+        &["drive.rotor_torque", "rom.exact4", "stator"],
+    );
 }
 
 /// Writes `text` as `NAME.toml` in a fresh folder and runs it into `DIR/o`.

@@ -508,3 +508,58 @@ fn a_radial_pass_through_the_axis_bounces_off_the_far_wall() {
         assert!(drift < 1e-7, "{model}: relative energy drift {drift:e}");
     }
 }
+
+/// Issue 14, item 14: a motor torque on the rotor (eq. 4.3's `M_ext`, Table
+/// 3.3's 0.0205 N m) beside the prescribed stator speed of rom.liao3 /
+/// rom.exact3. Without friction and damping the mechanical energy changes by
+/// exactly the work of the two drives: `E(t) - E(0) = M_ext (alpha(t) -
+/// alpha(0)) + omega int_0^t T_drive dt` (the second term zero with the
+/// stator held, and integrated by the trapezoidal rule on 20 kHz samples at
+/// 30 rpm). The rotor bumps the shell (frictionless) with a 28 g imbalance.
+#[test]
+fn rotor_torque_under_a_prescribed_speed_balances_the_energy() {
+    let tau = 0.0205;
+    for model in ["rom.liao3", "rom.exact3"] {
+        for speed in [0.0, 30.0] {
+            let sc = scenario(&format!(
+                "schema = 1\nmodel = \"{model}\"\nduration = 5.0\n[rig]\ntable = \"table-3.3\"\nm_b = 0.028\n\
+                 [contact]\nmu_s = 0.0\nmu_k = 0.0\n[drive]\nspeed_rpm = {speed:?}\nrotor_torque = {tau}\n\
+                 [initial]\nrho = 0.0195\nrho_dot = 0.05\n[integrator]\nrtol = 1e-11\natol = 1e-13\n\
+                 [output]\nsample_rate = 20000.0\ntransient = 0.0\n"
+            ));
+            assert_eq!(sc.rotor_torque, tau);
+            let m = run(&sc);
+            let omega = drillsim::model::drive::rpm(speed);
+            let s0 = &m.samples[0];
+            let (mut w_drive, mut worst, mut w_rotor_max) = (0.0, 0.0f64, 0.0f64);
+            for w in m.samples.windows(2) {
+                w_drive +=
+                    0.5 * (w[0].drive_torque + w[1].drive_torque) * omega * (w[1].t - w[0].t);
+                let s = &w[1];
+                let w_rotor = tau * (s.alpha - s0.alpha);
+                w_rotor_max = w_rotor_max.max(w_rotor.abs());
+                worst = worst.max((s.energy - s0.energy - w_rotor - w_drive).abs());
+            }
+            let contacts = m
+                .samples
+                .iter()
+                .filter(|s| s.state != ContactState::Free)
+                .count();
+            assert!(
+                contacts > 100,
+                "{model} {speed} rpm: the test must touch the shell"
+            );
+            // The rotor torque does work comparable to the energy in the system.
+            assert!(
+                w_rotor_max > 0.1 * s0.energy,
+                "{model}: {w_rotor_max} vs {}",
+                s0.energy
+            );
+            let tol = if speed == 0.0 { 1e-9 } else { 1e-7 } * s0.energy.max(w_rotor_max);
+            assert!(
+                worst < tol,
+                "{model} {speed} rpm: energy balance off by {worst:e} J (tolerance {tol:e} J)"
+            );
+        }
+    }
+}
