@@ -3,7 +3,7 @@
 //! each step, locates their zero crossings (Illinois root finding) and
 //! restarts the integration in the new mode at the event.
 
-use super::hybrid::{GuardInputs, Guards, Mode, RomSystem, WhirlUnwrap};
+use super::hybrid::{nearest_turn, GuardInputs, Guards, Mode, RomSystem, WhirlTrack, WHIRL_DEPTH};
 use super::phase::Phase;
 use super::Lagrangian;
 use crate::record::{RunStats, Schedule, Sink};
@@ -55,7 +55,7 @@ pub(crate) struct Output<'a, L, const N: usize> {
     /// grazing contact, an initial state on the boundary) and the mode
     /// changes at the restart time.
     pub(crate) pending: [bool; 3],
-    pub(crate) unwrap: WhirlUnwrap,
+    pub(crate) whirl: WhirlTrack,
     pub(crate) stats: RunStats,
     pub(crate) last_good: (f64, Phase<N>),
     pub(crate) failure: Option<String>,
@@ -69,13 +69,60 @@ impl<L: Lagrangian<N>, const N: usize> Output<'_, L, N> {
         (k as f64 / self.schedule.sample_rate).min(self.schedule.duration)
     }
 
-    pub(crate) fn emit(&mut self, t: f64, y: &Phase<N>) {
-        let s = self.sys.sample(t, y, self.mode.get(), &mut self.unwrap);
+    pub(crate) fn emit(&mut self, t: f64, y: &Phase<N>, whirl: Option<f64>) {
+        let s = self.sys.sample(t, y, self.mode.get(), whirl);
         self.evals.set(self.evals.get() + 1);
         self.stats.samples += 1;
         if let Err(e) = self.sink.sample(&s) {
             self.io_error.get_or_insert(e);
         }
+    }
+
+    /// The wrapped whirl angle of a state, if the model has no `phi` coordinate.
+    pub(crate) fn raw_whirl(&self, y: &Phase<N>) -> Option<f64> {
+        let k = self.sys.model.kinematics(&y.q, &y.v);
+        k.phi.is_none().then_some(k.whirl)
+    }
+
+    /// Carries the continuous whirl angle on from the last tracked time to
+    /// `(t, y)`, inside the step the dense output `interp` covers (see
+    /// [`WhirlTrack`]); `None` for models with a `phi` coordinate.
+    pub(crate) fn track_whirl<I: Interpolation<f64, Phase<N>> + ?Sized>(
+        &mut self,
+        t: f64,
+        y: &Phase<N>,
+        interp: &mut I,
+    ) -> Option<f64> {
+        let raw = self.raw_whirl(y)?;
+        let w = match self.whirl.last {
+            None => raw,
+            Some(from) => self.continue_whirl(from, (t, raw), interp, 0),
+        };
+        self.whirl.last = Some((t, w));
+        Some(w)
+    }
+
+    fn continue_whirl<I: Interpolation<f64, Phase<N>> + ?Sized>(
+        &self,
+        (t0, w0): (f64, f64),
+        (t1, raw1): (f64, f64),
+        interp: &mut I,
+        depth: u32,
+    ) -> f64 {
+        let w1 = nearest_turn(raw1, w0);
+        if (w1 - w0).abs() <= std::f64::consts::FRAC_PI_2 || depth >= WHIRL_DEPTH || t1 <= t0 {
+            return w1;
+        }
+        let tm = 0.5 * (t0 + t1);
+        let Some(raw_m) = interp
+            .interpolate(tm)
+            .ok()
+            .and_then(|ym| self.raw_whirl(&ym))
+        else {
+            return w1;
+        };
+        let wm = self.continue_whirl((t0, w0), (tm, raw_m), interp, depth + 1);
+        self.continue_whirl((tm, wm), (t1, raw1), interp, depth + 1)
     }
 
     pub(crate) fn emit_until<I: Interpolation<f64, Phase<N>> + ?Sized>(
@@ -94,7 +141,8 @@ impl<L: Lagrangian<N>, const N: usize> Output<'_, L, N> {
             } else {
                 interp.interpolate(ts).unwrap_or(*y_end)
             };
-            self.emit(ts, &y);
+            let whirl = self.track_whirl(ts, &y, interp);
+            self.emit(ts, &y, whirl);
             self.next_sample += 1;
         }
     }
@@ -239,6 +287,7 @@ impl<L: Lagrangian<N>, const N: usize> Solout<f64, Phase<N>> for Output<'_, L, N
                     return ControlFlag::Terminate;
                 }
                 self.emit_until(t_curr, y_curr, interp);
+                self.track_whirl(t_curr, y_curr, interp);
                 for i in 0..new.n {
                     self.armed[i] |= new.value[i] > 0.0;
                 }
@@ -253,6 +302,7 @@ impl<L: Lagrangian<N>, const N: usize> Solout<f64, Phase<N>> for Output<'_, L, N
                     interp.interpolate(te).unwrap_or(*y_curr)
                 };
                 self.emit_until(te, &ye, interp);
+                self.track_whirl(te, &ye, interp);
                 let kind = self.guards.kind[i].expect("guard kind");
                 let (next, ye) = self.sys.transition(te, &ye, mode, kind);
                 self.stats.events += 1;

@@ -80,7 +80,12 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
             // Eq. 4.4, with omega t the prescribed stator angle, and the rotor
             // torque as in 3.27 (the rolling force from the energies).
             Drive::Speed { .. } => {
-                let phi = kin.whirl - kin.theta;
+                // A bending angle derived from a wrapped whirl angle: the
+                // periodic one, in (-pi, pi].
+                let phi = kin.phi.unwrap_or_else(|| {
+                    let d = kin.whirl - kin.theta;
+                    d - std::f64::consts::TAU * (d / std::f64::consts::TAU).round()
+                });
                 (gamma * k_t * kin.rho.abs() * phi
                     - k_tor * (kin.theta - kin.alpha)
                     - self.rotor_torque)
@@ -345,16 +350,17 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
     }
 
     /// The record's sample of a state.
-    pub(crate) fn sample(
-        &self,
-        t: f64,
-        y: &Phase<N>,
-        mode: Mode,
-        unwrap: &mut WhirlUnwrap,
-    ) -> Sample {
+    /// The angles are the state's where it has them (`phi` a coordinate);
+    /// `whirl` is the continuous whirl angle of a model that gives it only
+    /// modulo 2 pi (see [`WhirlTrack`]).
+    pub(crate) fn sample(&self, t: f64, y: &Phase<N>, mode: Mode, whirl: Option<f64>) -> Sample {
         let e = self.evaluate(t, y, mode);
         let k = self.model.kinematics(&y.q, &y.v);
-        let whirl = unwrap.unwrap(k.whirl);
+        let (whirl, phi) = match (k.phi, whirl) {
+            (Some(phi), _) => (k.whirl, phi),
+            (None, Some(w)) => (w, w - k.theta),
+            (None, None) => (k.whirl, k.whirl - k.theta),
+        };
         let in_contact = e.state != ContactState::Free;
         Sample {
             t,
@@ -366,7 +372,7 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
             whirl_rate: k.whirl_rate,
             theta: k.theta,
             theta_dot: k.theta_dot,
-            phi: whirl - k.theta,
+            phi,
             phi_dot: k.whirl_rate - k.theta_dot,
             alpha: k.alpha,
             alpha_dot: k.alpha_dot,
@@ -385,23 +391,31 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
 /// Below this slip speed \[m/s\] a contact that starts is taken as sticking (if the cone allows).
 pub(crate) const STICK_SPEED: f64 = 1e-12;
 
-/// Unwraps an angle given modulo 2 pi into a continuous history.
+/// Continues a whirl angle given modulo 2 pi (the Cartesian models' `atan2`)
+/// into a continuous history along the integrated path, not from sample to
+/// sample: near the axis the angle moves by many radians between samples
+/// (issue 14, item 15). From the last tracked time the angle is carried
+/// forward to every sample, event and accepted step end; where the chord's
+/// angle change exceeds pi/2 the interval is halved on the dense output until
+/// it does not (at most [`WHIRL_DEPTH`] times). That is sound while the path's
+/// direction turns by less than pi/2 over one such interval (any accurate
+/// step): the angle a path sweeps about a point is then less than
+/// pi + pi/2, so a chord change within pi/2 is the sweep itself. A chord
+/// sampled at the ends alone is not: a step whose arc passes just inside
+/// the axis sweeps pi plus the arc's turning.
 #[derive(Debug, Clone, Copy, Default)]
-pub(crate) struct WhirlUnwrap {
-    last: Option<f64>,
+pub(crate) struct WhirlTrack {
+    /// Time and continuous angle last tracked.
+    pub(crate) last: Option<(f64, f64)>,
 }
 
-impl WhirlUnwrap {
-    pub(crate) fn unwrap(&mut self, raw: f64) -> f64 {
-        let out = match self.last {
-            None => raw,
-            Some(last) => {
-                raw + std::f64::consts::TAU * ((last - raw) / std::f64::consts::TAU).round()
-            }
-        };
-        self.last = Some(out);
-        out
-    }
+/// Halvings of an interval at most when continuing the whirl angle (a pass
+/// within `2^-WHIRL_DEPTH` of a step's length from the axis).
+pub(crate) const WHIRL_DEPTH: u32 = 48;
+
+/// The angle equal to `raw` modulo 2 pi nearest `near`.
+pub(crate) fn nearest_turn(raw: f64, near: f64) -> f64 {
+    raw + std::f64::consts::TAU * ((near - raw) / std::f64::consts::TAU).round()
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -73,11 +73,16 @@ pub struct Kinematics {
     pub rho: f64,
     /// Radial velocity \[m/s\].
     pub rho_dot: f64,
-    /// Whirl (orbit) angle of the rotor centre `theta + phi` \[rad\]; may be wrapped
-    /// to (-pi, pi] by models in Cartesian coordinates (the engine unwraps it).
+    /// Whirl (orbit) angle of the rotor centre `theta + phi` \[rad\], continuous
+    /// from the state where `phi` is a coordinate; wrapped to (-pi, pi] by
+    /// models in Cartesian coordinates (the engine continues it step by step).
     pub whirl: f64,
     /// Whirl rate \[rad/s\].
     pub whirl_rate: f64,
+    /// Bending angle `phi` \[rad\] where it is a coordinate of the model (the
+    /// integrated angle, recorded as it is); `None` where it is derived from a
+    /// wrapped whirl angle.
+    pub phi: Option<f64>,
     /// Stator (top disc) angle `theta` \[rad\].
     pub theta: f64,
     /// Stator rate \[rad/s\].

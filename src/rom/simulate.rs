@@ -15,7 +15,7 @@
 
 use super::dop853::{Dop853, StepError};
 use super::events::{Field, Output, RESTART_STEP};
-use super::hybrid::{Guards, RomSystem, WhirlUnwrap};
+use super::hybrid::{nearest_turn, Guards, RomSystem, WhirlTrack};
 use super::phase::Phase;
 use super::Lagrangian;
 use crate::record::{Outcome, RunStats, Schedule, Sink};
@@ -102,7 +102,7 @@ pub fn simulate<L: Lagrangian<N>, const N: usize>(
         guards: Guards::default(),
         armed: [false; 3],
         pending: [false; 3],
-        unwrap: WhirlUnwrap::default(),
+        whirl: WhirlTrack::default(),
         stats: RunStats::default(),
         last_good: (0.0, y0),
         failure: None,
@@ -144,7 +144,11 @@ pub fn simulate<L: Lagrangian<N>, const N: usize>(
             // Make sure the final sample is out.
             let (t, y) = out.last_good;
             if out.next_sample <= out.last_sample && (t - schedule.duration).abs() < 1e-9 {
-                out.emit(schedule.duration, &y);
+                // At (or a sliver past) the last tracked state.
+                let whirl = out
+                    .raw_whirl(&y)
+                    .map(|raw| nearest_turn(raw, out.whirl.last.map_or(raw, |(_, w)| w)));
+                out.emit(schedule.duration, &y, whirl);
             }
             Outcome::Completed
         }

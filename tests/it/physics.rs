@@ -563,3 +563,132 @@ fn rotor_torque_under_a_prescribed_speed_balances_the_energy() {
         }
     }
 }
+
+/// A rotor whirling synchronously at 6000 rpm on a circle of 0.05 mm about
+/// the axis (`rho0 = 0`, the imbalance's forced orbit `m_b e / (m + m_b)`),
+/// with a free oscillation of 0.075 mm about it: the orbit winds about the
+/// axis, passes over it within microns, and its whirl angle moves by about
+/// 2 pi between samples at 100 Hz (issue 14, item 15).
+fn near_axis_scenario(model: &str, sample_rate: f64) -> Scenario {
+    let omega = drillsim::model::drive::rpm(6000.0);
+    let forced = 5.6e-4 * 0.0635 / (0.708 + 5.6e-4);
+    // On the +x side at half the forced radius, moving as the forced orbit does
+    // at -forced: the whirl rate there is -2 omega, so phi_dot = -3 omega.
+    scenario(&format!(
+        "schema = 1\nmodel = \"{model}\"\nduration = 1.0\n[rig]\ntable = \"table-3.3\"\nm_b = 5.6e-4\nrho0 = 0.0\n\
+         [contact]\nmu_s = 0.0\nmu_k = 0.0\n[drive]\nspeed_rpm = 6000.0\n\
+         [initial]\nrho = {:?}\nphi_dot = {:?}\n[integrator]\nrtol = 1e-10\natol = 1e-13\n\
+         [output]\nsample_rate = {sample_rate:?}\ntransient = 0.0\n",
+        0.5 * forced,
+        -3.0 * omega
+    ))
+}
+
+/// The largest change of a recorded angle between consecutive samples.
+fn largest_step(m: &Memory, angle: impl Fn(&drillsim::record::Sample) -> f64) -> f64 {
+    m.samples
+        .windows(2)
+        .map(|w| (angle(&w[1]) - angle(&w[0])).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Issue 14, item 15, Cartesian model: the whirl angle (not a coordinate of
+/// rom.exact3) recorded at 100 Hz is the one a finely resolved record of the
+/// same run gives: the angle of the rotor centre's (x, y) at 100 kHz, unwrapped
+/// sample by sample. That reference is unambiguous: its largest change per
+/// sample (below 3 rad) is less than pi minus the path's turning per sample
+/// (2 pi 6000 rpm / 100 kHz = 0.006 rad), and a path sweeps at most pi plus
+/// its turning about a point. Before, the record was off by up to 93 turns.
+#[test]
+fn whirl_follows_the_orbit_through_the_near_axis_region() {
+    let coarse = run(&near_axis_scenario("rom.exact3", 100.0));
+    let fine = run(&near_axis_scenario("rom.exact3", 100_000.0));
+    let closest = fine
+        .samples
+        .iter()
+        .map(|s| s.rho)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        closest < 1e-6,
+        "the run must pass the axis closely ({closest} m)"
+    );
+    let mut reference: Vec<f64> = Vec::with_capacity(fine.samples.len());
+    for s in &fine.samples {
+        let raw = s.y.atan2(s.x);
+        let w = match reference.last() {
+            None => raw,
+            Some(&last) => {
+                raw + std::f64::consts::TAU * ((last - raw) / std::f64::consts::TAU).round()
+            }
+        };
+        reference.push(w);
+    }
+    let worst_ref = reference
+        .windows(2)
+        .map(|w| (w[1] - w[0]).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        worst_ref < 3.0,
+        "reference not resolved: {worst_ref} rad per sample"
+    );
+    let between = (1..coarse.samples.len())
+        .map(|i| (reference[1000 * i] - reference[1000 * (i - 1)]).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        between > std::f64::consts::PI,
+        "the test needs more than half a turn between samples ({between} rad)"
+    );
+    let offset = coarse.samples[0].whirl - reference[0];
+    for (i, s) in coarse.samples.iter().enumerate() {
+        let r = &fine.samples[1000 * i];
+        assert_eq!(s.t, r.t);
+        let want = reference[1000 * i] + offset;
+        assert!(
+            (s.whirl - want).abs() < 1e-9,
+            "t = {}: whirl {} rad, the orbit's {want} rad ({:.3} turns off)",
+            s.t,
+            s.whirl,
+            (s.whirl - want) / std::f64::consts::TAU
+        );
+        assert!((s.phi - (s.whirl - s.theta)).abs() <= 1e-12 * s.whirl.abs().max(1.0));
+    }
+}
+
+/// Issue 14, item 15, polar model: the recorded `phi` is the integrated
+/// coordinate, so the energy computed from the recorded columns is the
+/// recorded energy. The bending energy `1/2 K_t (rho phi)^2` is not periodic
+/// in `phi`: a `phi` off by 2 pi k (re-unwrapped from samples) gave energies
+/// off by 0.6%.
+#[test]
+fn recorded_phi_is_the_integrated_angle_near_the_axis() {
+    use drillsim::rom::models::{TwoSection, TwoSectionVariant};
+    use drillsim::rom::Lagrangian;
+    let sc = near_axis_scenario("rom.liao3", 100.0);
+    let m = run(&sc);
+    let closest = m
+        .samples
+        .iter()
+        .map(|s| s.rho.abs())
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        closest < 1e-4,
+        "the run must pass the axis closely ({closest} m)"
+    );
+    assert!(largest_step(&m, |s| s.phi) > std::f64::consts::PI);
+    let model = TwoSection {
+        p: sc.params,
+        variant: TwoSectionVariant::Liao,
+    };
+    for s in &m.samples {
+        let q = [s.rho, s.theta, s.phi, s.alpha];
+        let v = [s.rho_dot, s.theta_dot, s.phi_dot, s.alpha_dot];
+        assert_eq!(s.state, ContactState::Free);
+        let e = model.kinetic_energy(&q, &v) + model.potential_energy(&q);
+        assert!(
+            (e - s.energy).abs() <= 1e-12 * s.energy.abs(),
+            "t = {}: energy of the recorded columns {e} J, recorded {} J",
+            s.t,
+            s.energy
+        );
+    }
+}
