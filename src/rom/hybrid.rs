@@ -20,12 +20,12 @@ pub struct RomSystem<L, const N: usize> {
     pub law: ContactLaw,
     /// The drive.
     pub drive: Drive,
+    /// A motor torque on the rotor \[N m\] beside a prescribed stator speed
+    /// (eq. 4.3's `M_ext`, virtual work `M_ext delta alpha` on the model's
+    /// [`Lagrangian::rotor_index`]); 0 without one.
+    pub rotor_torque: f64,
     /// Radial clearance `delta = (D - d)/2` \[m\].
     pub clearance: f64,
-    /// The printed "equilibrium" friction force of the `paper` law (eq. 3.27 /
-    /// 4.4) is written for the dissertation's sign convention; +1 for
-    /// Melakhessou's virtual work (B.15), -1 for the modified model's (3.6).
-    pub paper_sign: f64,
     /// Parameters the `paper` law's equilibrium force needs: `(I2, m, d, K_t, K_tor)`.
     pub paper_params: (f64, f64, f64, f64, f64),
     /// The model's number of coordinates.
@@ -65,19 +65,33 @@ pub struct Evaluation<const N: usize> {
 }
 
 impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
+    /// The `paper` law's "equilibrium" (pure rolling) friction force, eq. 3.27
+    /// (4.4 under a speed drive), as the physical force on the rotor, the sign
+    /// its sliding branch 3.26 has: for the modified model without imbalance it
+    /// is the force that holds `V_rel' = 0` (at rest for 3.27; at `rho' = 0`
+    /// for 4.4, whose printed denominator `d/2 - gamma` is a typo for 3.27's
+    /// `d/2 + gamma`, see `docs/equations.md`).
     pub(crate) fn paper_equilibrium(&self, kin: &Kinematics) -> f64 {
         let (i2, m, d, k_t, k_tor) = self.paper_params;
         let gamma = 2.0 * i2 / (m * d);
-        let printed = match self.drive {
+        match self.drive {
             // Eq. 3.27.
             Drive::Torque(tau) => -tau / (gamma + 0.5 * d),
-            // Eq. 4.4, with omega t the prescribed stator angle.
+            // Eq. 4.4, with omega t the prescribed stator angle, and the rotor
+            // torque as in 3.27 (the rolling force from the energies).
             Drive::Speed { .. } => {
-                let phi = kin.whirl - kin.theta;
-                (gamma * k_t * kin.rho * phi - k_tor * (kin.theta - kin.alpha)) / (0.5 * d - gamma)
+                // A bending angle derived from a wrapped whirl angle: the
+                // periodic one, in (-pi, pi].
+                let phi = kin.phi.unwrap_or_else(|| {
+                    let d = kin.whirl - kin.theta;
+                    d - std::f64::consts::TAU * (d / std::f64::consts::TAU).round()
+                });
+                (gamma * k_t * kin.rho.abs() * phi
+                    - k_tor * (kin.theta - kin.alpha)
+                    - self.rotor_torque)
+                    / (0.5 * d + gamma)
             }
-        };
-        self.paper_sign * printed
+        }
     }
 
     /// Under a speed drive, replaces the stator row and column of the mass matrix
@@ -127,6 +141,7 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
         if let Drive::Torque(tau) = self.drive {
             force[ti] += tau;
         }
+        force[self.model.rotor_index()] += self.rotor_torque;
         // The linear system, with theta'' = a(t) under a speed drive.
         let mut b = force;
         let (a, jac) = self.constrain_stator(t, eom.mass, g.slip_jacobian, &mut b);
@@ -195,11 +210,10 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
             return Mode::PerEvaluation;
         }
         let g = self.model.contact_geometry(&y.q, &y.v);
-        let k = self.model.kinematics(&y.q, &y.v);
         if g.rho <= self.clearance
             || self
                 .law
-                .normal_force_unclamped(g.rho - self.clearance, k.rho_dot)
+                .normal_force_unclamped(g.rho - self.clearance, g.rho_dot)
                 <= 0.0
         {
             return Mode::Free;
@@ -252,7 +266,7 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
             // positive: max(delta - rho, -F_n,unclamped / K_p).
             Mode::Free => {
                 let gap = if self.law.c_p > 0.0 {
-                    let k = self.model.kinematics(&y.q, &y.v);
+                    let k = self.model.contact_geometry(&y.q, &y.v);
                     let g = self.clearance - k.rho;
                     g.max(g - self.law.c_p / self.law.k_p * k.rho_dot)
                 } else {
@@ -336,16 +350,17 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
     }
 
     /// The record's sample of a state.
-    pub(crate) fn sample(
-        &self,
-        t: f64,
-        y: &Phase<N>,
-        mode: Mode,
-        unwrap: &mut WhirlUnwrap,
-    ) -> Sample {
+    /// The angles are the state's where it has them (`phi` a coordinate);
+    /// `whirl` is the continuous whirl angle of a model that gives it only
+    /// modulo 2 pi (see [`WhirlTrack`]).
+    pub(crate) fn sample(&self, t: f64, y: &Phase<N>, mode: Mode, whirl: Option<f64>) -> Sample {
         let e = self.evaluate(t, y, mode);
         let k = self.model.kinematics(&y.q, &y.v);
-        let whirl = unwrap.unwrap(k.whirl);
+        let (whirl, phi) = match (k.phi, whirl) {
+            (Some(phi), _) => (k.whirl, phi),
+            (None, Some(w)) => (w, w - k.theta),
+            (None, None) => (k.whirl, k.whirl - k.theta),
+        };
         let in_contact = e.state != ContactState::Free;
         Sample {
             t,
@@ -357,7 +372,7 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
             whirl_rate: k.whirl_rate,
             theta: k.theta,
             theta_dot: k.theta_dot,
-            phi: whirl - k.theta,
+            phi,
             phi_dot: k.whirl_rate - k.theta_dot,
             alpha: k.alpha,
             alpha_dot: k.alpha_dot,
@@ -376,23 +391,31 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
 /// Below this slip speed \[m/s\] a contact that starts is taken as sticking (if the cone allows).
 pub(crate) const STICK_SPEED: f64 = 1e-12;
 
-/// Unwraps an angle given modulo 2 pi into a continuous history.
+/// Continues a whirl angle given modulo 2 pi (the Cartesian models' `atan2`)
+/// into a continuous history along the integrated path, not from sample to
+/// sample: near the axis the angle moves by many radians between samples
+/// (issue 14, item 15). From the last tracked time the angle is carried
+/// forward to every sample, event and accepted step end; where the chord's
+/// angle change exceeds pi/2 the interval is halved on the dense output until
+/// it does not (at most [`WHIRL_DEPTH`] times). That is sound while the path's
+/// direction turns by less than pi/2 over one such interval (any accurate
+/// step): the angle a path sweeps about a point is then less than
+/// pi + pi/2, so a chord change within pi/2 is the sweep itself. A chord
+/// sampled at the ends alone is not: a step whose arc passes just inside
+/// the axis sweeps pi plus the arc's turning.
 #[derive(Debug, Clone, Copy, Default)]
-pub(crate) struct WhirlUnwrap {
-    last: Option<f64>,
+pub(crate) struct WhirlTrack {
+    /// Time and continuous angle last tracked.
+    pub(crate) last: Option<(f64, f64)>,
 }
 
-impl WhirlUnwrap {
-    pub(crate) fn unwrap(&mut self, raw: f64) -> f64 {
-        let out = match self.last {
-            None => raw,
-            Some(last) => {
-                raw + std::f64::consts::TAU * ((last - raw) / std::f64::consts::TAU).round()
-            }
-        };
-        self.last = Some(out);
-        out
-    }
+/// Halvings of an interval at most when continuing the whirl angle (a pass
+/// within `2^-WHIRL_DEPTH` of a step's length from the axis).
+pub(crate) const WHIRL_DEPTH: u32 = 48;
+
+/// The angle equal to `raw` modulo 2 pi nearest `near`.
+pub(crate) fn nearest_turn(raw: f64, near: f64) -> f64 {
+    raw + std::f64::consts::TAU * ((near - raw) / std::f64::consts::TAU).round()
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

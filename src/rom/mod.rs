@@ -46,9 +46,9 @@ pub struct Eom<const N: usize> {
 /// Where the rotor touches the shell, as seen from the generalized coordinates.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactGeometry<const N: usize> {
-    /// Radial position of the rotor centre `rho`.
+    /// Distance of the rotor centre from the axis `|rho|` (the gap is `rho - delta`).
     pub rho: f64,
-    /// Its rate `rho'`.
+    /// Its rate.
     pub rho_dot: f64,
     /// `d rho / d q`: the normal force `F_n` acts as `-F_n grad_rho`.
     pub grad_rho: [f64; N],
@@ -67,15 +67,22 @@ pub struct Kinematics {
     pub x: f64,
     /// Rotor centre in the shell frame \[m\].
     pub y: f64,
-    /// Radial position `rho` \[m\].
+    /// Radial position `rho` \[m\]: the polar models' signed coordinate
+    /// (negative after a pass through the axis, the centre then at `|rho|` on
+    /// the far side; the contact uses [`ContactGeometry::rho`]).
     pub rho: f64,
     /// Radial velocity \[m/s\].
     pub rho_dot: f64,
-    /// Whirl (orbit) angle of the rotor centre `theta + phi` \[rad\]; may be wrapped
-    /// to (-pi, pi] by models in Cartesian coordinates (the engine unwraps it).
+    /// Whirl (orbit) angle of the rotor centre `theta + phi` \[rad\], continuous
+    /// from the state where `phi` is a coordinate; wrapped to (-pi, pi] by
+    /// models in Cartesian coordinates (the engine continues it step by step).
     pub whirl: f64,
     /// Whirl rate \[rad/s\].
     pub whirl_rate: f64,
+    /// Bending angle `phi` \[rad\] where it is a coordinate of the model (the
+    /// integrated angle, recorded as it is); `None` where it is derived from a
+    /// wrapped whirl angle.
+    pub phi: Option<f64>,
     /// Stator (top disc) angle `theta` \[rad\].
     pub theta: f64,
     /// Stator rate \[rad/s\].
@@ -107,7 +114,7 @@ pub trait Lagrangian<const N: usize> {
     /// Rayleigh dissipation function `R(q, q')`, quadratic in `q'`.
     fn dissipation<D: Scalar>(&self, q: &[D; N], v: &[D; N]) -> D;
 
-    /// Radial position of the rotor centre.
+    /// Distance of the rotor centre from the axis (`|rho|`; the contact gap is `rho - delta`).
     fn rho<D: Scalar>(&self, q: &[D; N]) -> D;
 
     /// Slip velocity of the rotor's contact point on the shell, linear in `q'`.
@@ -118,6 +125,10 @@ pub trait Lagrangian<const N: usize> {
 
     /// Index of the coordinate the drive torque `M_ext` works on (its virtual work `M_ext delta q_i`).
     fn torque_index(&self) -> usize;
+
+    /// Index of the rotor angle `alpha` (a motor torque on the rotor beside a
+    /// prescribed stator speed works on it, eq. 4.3).
+    fn rotor_index(&self) -> usize;
 
     /// The record's view of a state.
     fn kinematics(&self, q: &[f64; N], v: &[f64; N]) -> Kinematics;

@@ -395,3 +395,300 @@ fn exact_models_run_every_rom_scenario() {
     }
     assert!(n >= 15, "{n}");
 }
+
+/// Issue 14, item 13: the `paper` law's stick branch (eq. 3.27, 4.4 under a
+/// speed drive) is the force of pure rolling, so a rotor that starts rolling
+/// without slip in contact, with `|V_rel| <= v_zero`, stays so: the slip
+/// velocity stays at zero (it grew at 1.64 m/s^2 on liao4 and the contact
+/// slid on liao3 when the force had the wrong sign). No imbalance, the rotor
+/// pressed on the wall by its bent rod (`rho0` beyond the clearance), at rest.
+/// Fixed-step RK4 as the dissertation integrates the printed law (with the
+/// wrong sign the slip is held at `v_zero` in a sliding mode that the
+/// adaptive integrator cannot get through).
+#[test]
+fn a_stuck_rotor_under_the_paper_law_keeps_zero_slip() {
+    let p = drillsim::model::params::TABLE_3_3.params;
+    let delta = p.clearance();
+    for (model, rho0, drive, start) in [
+        // The motor torque of Table 3.3 on the rotor (eq. 3.6); 3.27 is exact at rest.
+        ("rom.liao4", 0.04, "torque = 0.0205", ""),
+        // Stator held (omega = 0), the rod twisted and bent: 4.4 is exact at rho' = 0.
+        (
+            "rom.liao3",
+            0.05,
+            "speed_rpm = 0.0",
+            "alpha = 0.01\nphi = 0.01\n",
+        ),
+    ] {
+        // Radial equilibrium in contact: K_r (rho - rho0) + K_p (rho - delta) = 0.
+        let rho = (p.k_r * rho0 + p.k_p * delta) / (p.k_r + p.k_p);
+        let sc = scenario(&format!(
+            "schema = 1\nmodel = \"{model}\"\nduration = 0.002\n[rig]\ntable = \"table-3.3\"\nm_b = 0.0\nrho0 = {rho0}\n\
+             [contact]\nlaw = \"paper\"\nmu = 0.9\nv_zero = 1e-3\n[drive]\n{drive}\n\
+             [initial]\nrho = {rho:?}\n{start}[integrator]\nmethod = \"rk4\"\ndt = 1e-5\n\
+             [output]\nsample_rate = 10000.0\ntransient = 0.0\n"
+        ));
+        let m = run(&sc);
+        assert!(
+            m.samples[0].f_t.abs() > 0.1,
+            "{model}: the test needs a rolling force"
+        );
+        for s in &m.samples {
+            assert_eq!(
+                s.state,
+                ContactState::Stick,
+                "{model} slides at t = {}",
+                s.t
+            );
+            // 3.27 leaves out the twist and bending that build up as the rotor
+            // rolls: on liao4 the slip creeps as t^3 (8.4e-7 m/s after 2 ms).
+            assert!(
+                s.v_rel.abs() < 1e-5,
+                "{model}: slip {} m/s at t = {} (F_t = {} N)",
+                s.v_rel,
+                s.t,
+                s.f_t
+            );
+        }
+    }
+}
+
+/// Issue 14, item 16: with the signed `rho` of the polar models a radial
+/// pass through the axis reaches the far wall at `rho = -delta`, where the
+/// contact must push back (it went 18 mm through the shell). Frictionless
+/// contact, no imbalance, stator and rotor at rest: a purely radial motion
+/// along one diameter, whose deepest penetration follows from the energy.
+#[test]
+fn a_radial_pass_through_the_axis_bounces_off_the_far_wall() {
+    for model in ["rom.liao4", "rom.melakhessou4", "rom.liao5"] {
+        let sc = scenario(&format!(
+            "schema = 1\nmodel = \"{model}\"\nduration = 0.3\n[rig]\ntable = \"table-3.3\"\nm_b = 0.0\n\
+             [contact]\nmu_s = 0.0\nmu_k = 0.0\n[drive]\ntorque = 0.0\n\
+             [initial]\nrho = 0.019\nrho_dot = -0.35\n[integrator]\nrtol = 1e-11\natol = 1e-13\n\
+             [output]\nsample_rate = 10000.0\ntransient = 0.0\n"
+        ));
+        let p = sc.params;
+        let delta = p.clearance();
+        let m = run(&sc);
+        // Energy: 1/2 m v^2 = 1/2 K_r (delta + pen + rho0)^2 + 1/2 K_p pen^2 at the deepest point.
+        let e0 = 0.5 * p.m * 0.35f64.powi(2);
+        let pen = {
+            let (a, b, c) = (
+                0.5 * (p.k_r + p.k_p),
+                p.k_r * (delta + p.rho0),
+                0.5 * p.k_r * (delta + p.rho0).powi(2) - e0,
+            );
+            (-b + (b * b - 4.0 * a * c).sqrt()) / (2.0 * a)
+        };
+        assert!(
+            pen > 1e-4,
+            "{model}: the test must reach the far wall ({pen})"
+        );
+        let (i_min, deepest) = m
+            .samples
+            .iter()
+            .enumerate()
+            .min_by(|a, b| a.1.rho.total_cmp(&b.1.rho))
+            .unwrap();
+        assert!(
+            (deepest.rho + delta + pen).abs() < 2e-3 * pen,
+            "{model}: deepest rho {} m, expected -(delta + {pen:e}) = {} m",
+            deepest.rho,
+            -(delta + pen)
+        );
+        assert_ne!(deepest.state, ContactState::Free, "{model}");
+        assert!(deepest.f_n > 0.0, "{model}");
+        // It comes back, and the frictionless bounce keeps the energy.
+        let back = &m.samples[i_min + 100];
+        assert!(
+            back.rho > deepest.rho && back.rho_dot > 0.0,
+            "{model}: {back:?}"
+        );
+        let drift = energy_drift(&m);
+        assert!(drift < 1e-7, "{model}: relative energy drift {drift:e}");
+    }
+}
+
+/// Issue 14, item 14: a motor torque on the rotor (eq. 4.3's `M_ext`, Table
+/// 3.3's 0.0205 N m) beside the prescribed stator speed of rom.liao3 /
+/// rom.exact3. Without friction and damping the mechanical energy changes by
+/// exactly the work of the two drives: `E(t) - E(0) = M_ext (alpha(t) -
+/// alpha(0)) + omega int_0^t T_drive dt` (the second term zero with the
+/// stator held, and integrated by the trapezoidal rule on 20 kHz samples at
+/// 30 rpm). The rotor bumps the shell (frictionless) with a 28 g imbalance.
+#[test]
+fn rotor_torque_under_a_prescribed_speed_balances_the_energy() {
+    let tau = 0.0205;
+    for model in ["rom.liao3", "rom.exact3"] {
+        for speed in [0.0, 30.0] {
+            let sc = scenario(&format!(
+                "schema = 1\nmodel = \"{model}\"\nduration = 5.0\n[rig]\ntable = \"table-3.3\"\nm_b = 0.028\n\
+                 [contact]\nmu_s = 0.0\nmu_k = 0.0\n[drive]\nspeed_rpm = {speed:?}\nrotor_torque = {tau}\n\
+                 [initial]\nrho = 0.0195\nrho_dot = 0.05\n[integrator]\nrtol = 1e-11\natol = 1e-13\n\
+                 [output]\nsample_rate = 20000.0\ntransient = 0.0\n"
+            ));
+            assert_eq!(sc.rotor_torque, tau);
+            let m = run(&sc);
+            let omega = drillsim::model::drive::rpm(speed);
+            let s0 = &m.samples[0];
+            let (mut w_drive, mut worst, mut w_rotor_max) = (0.0, 0.0f64, 0.0f64);
+            for w in m.samples.windows(2) {
+                w_drive +=
+                    0.5 * (w[0].drive_torque + w[1].drive_torque) * omega * (w[1].t - w[0].t);
+                let s = &w[1];
+                let w_rotor = tau * (s.alpha - s0.alpha);
+                w_rotor_max = w_rotor_max.max(w_rotor.abs());
+                worst = worst.max((s.energy - s0.energy - w_rotor - w_drive).abs());
+            }
+            let contacts = m
+                .samples
+                .iter()
+                .filter(|s| s.state != ContactState::Free)
+                .count();
+            assert!(
+                contacts > 100,
+                "{model} {speed} rpm: the test must touch the shell"
+            );
+            // The rotor torque does work comparable to the energy in the system.
+            assert!(
+                w_rotor_max > 0.1 * s0.energy,
+                "{model}: {w_rotor_max} vs {}",
+                s0.energy
+            );
+            let tol = if speed == 0.0 { 1e-9 } else { 1e-7 } * s0.energy.max(w_rotor_max);
+            assert!(
+                worst < tol,
+                "{model} {speed} rpm: energy balance off by {worst:e} J (tolerance {tol:e} J)"
+            );
+        }
+    }
+}
+
+/// A rotor whirling synchronously at 6000 rpm on a circle of 0.05 mm about
+/// the axis (`rho0 = 0`, the imbalance's forced orbit `m_b e / (m + m_b)`),
+/// with a free oscillation of 0.075 mm about it: the orbit winds about the
+/// axis, passes over it within microns, and its whirl angle moves by about
+/// 2 pi between samples at 100 Hz (issue 14, item 15).
+fn near_axis_scenario(model: &str, sample_rate: f64) -> Scenario {
+    let omega = drillsim::model::drive::rpm(6000.0);
+    let forced = 5.6e-4 * 0.0635 / (0.708 + 5.6e-4);
+    // On the +x side at half the forced radius, moving as the forced orbit does
+    // at -forced: the whirl rate there is -2 omega, so phi_dot = -3 omega.
+    scenario(&format!(
+        "schema = 1\nmodel = \"{model}\"\nduration = 1.0\n[rig]\ntable = \"table-3.3\"\nm_b = 5.6e-4\nrho0 = 0.0\n\
+         [contact]\nmu_s = 0.0\nmu_k = 0.0\n[drive]\nspeed_rpm = 6000.0\n\
+         [initial]\nrho = {:?}\nphi_dot = {:?}\n[integrator]\nrtol = 1e-10\natol = 1e-13\n\
+         [output]\nsample_rate = {sample_rate:?}\ntransient = 0.0\n",
+        0.5 * forced,
+        -3.0 * omega
+    ))
+}
+
+/// The largest change of a recorded angle between consecutive samples.
+fn largest_step(m: &Memory, angle: impl Fn(&drillsim::record::Sample) -> f64) -> f64 {
+    m.samples
+        .windows(2)
+        .map(|w| (angle(&w[1]) - angle(&w[0])).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Issue 14, item 15, Cartesian model: the whirl angle (not a coordinate of
+/// rom.exact3) recorded at 100 Hz is the one a finely resolved record of the
+/// same run gives: the angle of the rotor centre's (x, y) at 100 kHz, unwrapped
+/// sample by sample. That reference is unambiguous: its largest change per
+/// sample (below 3 rad) is less than pi minus the path's turning per sample
+/// (2 pi 6000 rpm / 100 kHz = 0.006 rad), and a path sweeps at most pi plus
+/// its turning about a point. Before, the record was off by up to 93 turns.
+#[test]
+fn whirl_follows_the_orbit_through_the_near_axis_region() {
+    let coarse = run(&near_axis_scenario("rom.exact3", 100.0));
+    let fine = run(&near_axis_scenario("rom.exact3", 100_000.0));
+    let closest = fine
+        .samples
+        .iter()
+        .map(|s| s.rho)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        closest < 1e-6,
+        "the run must pass the axis closely ({closest} m)"
+    );
+    let mut reference: Vec<f64> = Vec::with_capacity(fine.samples.len());
+    for s in &fine.samples {
+        let raw = s.y.atan2(s.x);
+        let w = match reference.last() {
+            None => raw,
+            Some(&last) => {
+                raw + std::f64::consts::TAU * ((last - raw) / std::f64::consts::TAU).round()
+            }
+        };
+        reference.push(w);
+    }
+    let worst_ref = reference
+        .windows(2)
+        .map(|w| (w[1] - w[0]).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        worst_ref < 3.0,
+        "reference not resolved: {worst_ref} rad per sample"
+    );
+    let between = (1..coarse.samples.len())
+        .map(|i| (reference[1000 * i] - reference[1000 * (i - 1)]).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        between > std::f64::consts::PI,
+        "the test needs more than half a turn between samples ({between} rad)"
+    );
+    let offset = coarse.samples[0].whirl - reference[0];
+    for (i, s) in coarse.samples.iter().enumerate() {
+        let r = &fine.samples[1000 * i];
+        assert_eq!(s.t, r.t);
+        let want = reference[1000 * i] + offset;
+        assert!(
+            (s.whirl - want).abs() < 1e-9,
+            "t = {}: whirl {} rad, the orbit's {want} rad ({:.3} turns off)",
+            s.t,
+            s.whirl,
+            (s.whirl - want) / std::f64::consts::TAU
+        );
+        assert!((s.phi - (s.whirl - s.theta)).abs() <= 1e-12 * s.whirl.abs().max(1.0));
+    }
+}
+
+/// Issue 14, item 15, polar model: the recorded `phi` is the integrated
+/// coordinate, so the energy computed from the recorded columns is the
+/// recorded energy. The bending energy `1/2 K_t (rho phi)^2` is not periodic
+/// in `phi`: a `phi` off by 2 pi k (re-unwrapped from samples) gave energies
+/// off by 0.6%.
+#[test]
+fn recorded_phi_is_the_integrated_angle_near_the_axis() {
+    use drillsim::rom::models::{TwoSection, TwoSectionVariant};
+    use drillsim::rom::Lagrangian;
+    let sc = near_axis_scenario("rom.liao3", 100.0);
+    let m = run(&sc);
+    let closest = m
+        .samples
+        .iter()
+        .map(|s| s.rho.abs())
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        closest < 1e-4,
+        "the run must pass the axis closely ({closest} m)"
+    );
+    assert!(largest_step(&m, |s| s.phi) > std::f64::consts::PI);
+    let model = TwoSection {
+        p: sc.params,
+        variant: TwoSectionVariant::Liao,
+    };
+    for s in &m.samples {
+        let q = [s.rho, s.theta, s.phi, s.alpha];
+        let v = [s.rho_dot, s.theta_dot, s.phi_dot, s.alpha_dot];
+        assert_eq!(s.state, ContactState::Free);
+        let e = model.kinetic_energy(&q, &v) + model.potential_energy(&q);
+        assert!(
+            (e - s.energy).abs() <= 1e-12 * s.energy.abs(),
+            "t = {}: energy of the recorded columns {e} J, recorded {} J",
+            s.t,
+            s.energy
+        );
+    }
+}
