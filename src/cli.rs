@@ -140,7 +140,7 @@ pub fn sweep(
         out: dir.clone(),
         threads,
         shard,
-        progress: !quiet,
+        progress: crate::progress::Mode::detect(quiet),
     };
     print!("{}", sweep::sweep(&sc, &opts)?.text(&dir));
     Ok(())

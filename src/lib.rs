@@ -24,6 +24,7 @@ pub mod eigen;
 pub mod model;
 pub mod multibody;
 pub mod plot;
+pub mod progress;
 pub mod record;
 pub mod reduce;
 pub mod rig;

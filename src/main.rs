@@ -53,6 +53,10 @@ enum Command {
         /// scenario's [output] frame_rate, 60].
         #[arg(long, value_name = "HZ")]
         frame_rate: Option<f64>,
+        /// No progress on stderr (by default a bar on a terminal, else a
+        /// plain line at each tenth of the simulated time or every 30 s).
+        #[arg(long)]
+        quiet: bool,
     },
     /// Run the grid of a scenario's [sweep] table: runs.csv, poincare.csv,
     /// sweep.json and the figures in the output folder.
@@ -74,7 +78,8 @@ enum Command {
         /// round-robin); join the shard folders with `drillsim merge`.
         #[arg(long, value_name = "I/N")]
         shard: Option<String>,
-        /// No progress bar.
+        /// No progress on stderr (by default a bar on a terminal, else a
+        /// plain line at each tenth of the grid or every 30 s).
         #[arg(long)]
         quiet: bool,
     },
@@ -190,11 +195,13 @@ fn try_main(command: Command) -> Result<(), Failure> {
             plots,
             rerun,
             frame_rate,
+            quiet,
         } => {
             let opts = RunOptions {
                 plots,
                 frame_rate,
                 json,
+                quiet,
             };
             cli::run(&scenarios, out.as_deref(), rerun.as_ref(), opts)
         }

@@ -9,6 +9,7 @@
 //! prepare in one go.
 
 use crate::multibody::{self, RigSim};
+use crate::progress::{Mode, RunProgress};
 use crate::record::{Memory, Outcome, Sink, Tee};
 use crate::record::{RunStats, Schedule};
 use crate::rig::chain::Chain;
@@ -436,6 +437,8 @@ pub struct RunOptions {
     pub frame_rate: Option<f64>,
     /// Print the reports as JSON.
     pub json: bool,
+    /// No progress on stderr.
+    pub quiet: bool,
 }
 
 /// `drillsim run`: runs each scenario into its folder (`dirs`, see
@@ -480,6 +483,8 @@ pub fn run_many(
             if opts.plots {
                 tee.push(&mut mem);
             }
+            let mut progress = RunProgress::new(Mode::detect(opts.quiet), &sc.name, sc.duration);
+            tee.push(&mut progress);
             run_to_dir(sc, dir, Some(&mut tee))
         })();
         if opts.plots && result.is_ok() {

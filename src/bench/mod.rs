@@ -128,7 +128,7 @@ pub fn figs_grid(
         out: out.clone(),
         threads,
         shard: crate::sweep::grid::Shard::ALL,
-        progress: true,
+        progress: crate::progress::Mode::detect(false),
     };
     let t = Instant::now();
     let r = crate::sweep::sweep(&sc, &opts).map_err(|e| e.to_string());

@@ -222,8 +222,8 @@ pub struct Options {
     pub threads: usize,
     /// Which slice of the grid to run.
     pub shard: Shard,
-    /// Draw a progress bar on stderr.
-    pub progress: bool,
+    /// How to show progress on stderr (a bar, plain lines, nothing).
+    pub progress: crate::progress::Mode,
 }
 
 /// What a sweep (or merge) did.
@@ -377,17 +377,8 @@ pub fn sweep(base: &Scenario, opts: &Options) -> Result<SweepReport, SweepError>
         .filter(|c| opts.shard.holds(c[0].chain))
         .collect();
     let mine: usize = chains.iter().map(|c| c.len()).sum();
-    let bar = if opts.progress {
-        indicatif::ProgressBar::new(mine as u64)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:30}] {pos}/{len} runs, ETA {eta} {msg}",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
+    let bar = crate::progress::Progress::new(opts.progress, &base.name, mine as f64, "runs");
+    let done = std::sync::atomic::AtomicUsize::new(0);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads)
         .build()
@@ -418,14 +409,15 @@ pub fn sweep(base: &Scenario, opts: &Options) -> Result<SweepReport, SweepError>
                             read_point(dir, p).unwrap_or(r)
                         }
                     };
-                    bar.inc(1);
+                    let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                    bar.set(n as f64);
                     prev = Some(r);
                 }
                 Ok((ran, skipped))
             })
             .collect()
     });
-    bar.finish_and_clear();
+    bar.finish();
     let (mut ran, mut skipped) = (0, 0);
     for c in counts {
         let (r, s) = c?;

@@ -378,3 +378,41 @@ fn rig_penetrating_the_shell_stops_with_the_samples_kept() {
     let summary: serde_json::Value = read_summary(&d);
     assert_eq!(summary["run"]["outcome"]["status"], "diverged");
 }
+
+/// `run` with stderr piped (not a terminal) prints plain progress lines, one
+/// per tenth of the simulated time, ending at 100 %; `--quiet` prints none.
+#[test]
+fn run_shows_plain_progress_lines_when_stderr_is_piped() {
+    let d = tmpdir("progress");
+    let f = d.join("good.toml");
+    std::fs::write(&f, GOOD).unwrap();
+    let lines = |quiet: bool| {
+        let mut cmd = drillsim();
+        cmd.arg("run").arg(&f).arg("--out").arg(d.join("out"));
+        if quiet {
+            cmd.arg("--quiet");
+        }
+        let out = cmd.output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stderr)
+            .lines()
+            .filter(|l| l.starts_with("progress: good "))
+            .map(str::to_string)
+            .collect::<Vec<_>>()
+    };
+    let shown = lines(false);
+    assert_eq!(shown.len(), 10, "one line per tenth of 2 s: {shown:?}");
+    assert!(
+        shown[0].contains(" 10 %") && shown[0].contains("/ 2.0 s simulated"),
+        "{shown:?}"
+    );
+    assert!(
+        shown[9].contains(" 100 %") && shown[9].contains("ETA 0 s"),
+        "{shown:?}"
+    );
+    assert!(lines(true).is_empty(), "--quiet silences progress");
+}

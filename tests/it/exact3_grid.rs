@@ -37,7 +37,7 @@ fn exact3_never_runs_away_on_a_subset_of_the_figs_4_6_to_4_8_grid() {
         out: out.clone(),
         threads: 0,
         shard: drillsim::sweep::grid::Shard::ALL,
-        progress: false,
+        progress: drillsim::progress::Mode::Off,
     };
     let r = drillsim::sweep::sweep(&sc, &opts).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(r.points, 36);

@@ -31,7 +31,6 @@
 //!
 //! Every rod joint axis needs a spring; the shell needs its element.
 
-
 pub mod extension;
 pub mod read;
 pub mod write;

@@ -129,14 +129,7 @@ pub fn read_str(text: &str, file: &str) -> Result<Chain, UrdfError> {
     let (bodies, joints, link_body) = fuse(&links, &children, &springs, &err)?;
     let (out_bodies, out_joints, new_index) = in_chain_order(&bodies, joints, &err)?;
     with_contacts(
-        &robot,
-        &links,
-        &link_body,
-        out_bodies,
-        out_joints,
-        &new_index,
-        shell_ext,
-        &err,
+        &robot, &links, &link_body, out_bodies, out_joints, &new_index, shell_ext, &err,
     )
 }
 
@@ -396,8 +389,7 @@ fn rod_joint<'a>(
         if j.name != "drive" || j.child.link != "top_disc" {
             return Err(err(
                 elem,
-                "the only movable joint on `world` must be `drive`, to `top_disc`"
-                    .into(),
+                "the only movable joint on `world` must be `drive`, to `top_disc`".into(),
             ));
         }
         JointKind::Drive {
@@ -422,7 +414,8 @@ fn rod_joint<'a>(
             let (k, r) = springs.get(&jj.name).copied().ok_or_else(|| {
                 err(
                     &format!("joint \"{}\"", jj.name),
-                    "a rod joint without a spring: add <drillsim:spring joint=... stiffness=.../>".into(),
+                    "a rod joint without a spring: add <drillsim:spring joint=... stiffness=.../>"
+                        .into(),
                 )
             })?;
             stiffness[a] = k;

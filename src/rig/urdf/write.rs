@@ -157,4 +157,3 @@ pub fn write(rig: &Rig) -> String {
     s.push_str("</robot>\n");
     s
 }
-

@@ -30,8 +30,8 @@ use crate::record::{Outcome, RigFrame, RigGeometry, Sample, Sink};
 use crate::rig::view::rom_frame;
 use rerun::{
     Arrows3D, Color, Cylinders3D, Ellipsoids3D, FillMode, LineStrips2D, Points2D, Points3D,
-    Quaternion, RecordingStream, Scalars, SeriesLines, StateChange,
-    TextDocument, TimeColumn, Transform3D, ViewCoordinates,
+    Quaternion, RecordingStream, Scalars, SeriesLines, StateChange, TextDocument, TimeColumn,
+    Transform3D, ViewCoordinates,
 };
 
 /// Samples buffered per `send_columns` call.
