@@ -227,10 +227,10 @@ pub fn reduce(
         urdf.display()
     );
     let id = reduce::identify(&chain);
-    print!("{}", reduce::table(&id));
+    eprint!("{}", reduce::table(&id));
     let text = reduce::rom_scenario(&id, &urdf.display().to_string(), model, speed_rpm, pair);
     match out {
-        None => print!("\n{text}"),
+        None => print!("{text}"),
         Some(path) => {
             write(path, &text)?;
             eprintln!("wrote {}", path.display());

@@ -18,8 +18,10 @@ use serde::Serialize;
 /// The equilibrium and the eigenvalues of the Jacobian there.
 #[derive(Debug, Clone, Serialize)]
 pub struct EigenReport {
-    /// Model name.
+    /// The scenario's model.
     pub model: &'static str,
+    /// What was linearized: the equations and which coordinates were dropped.
+    pub linearized: String,
     /// Whether the contact spring is included (`lambda = 1`).
     pub contact: bool,
     /// Equilibrium radial position (eq. 3.53) \[m\].
@@ -28,8 +30,47 @@ pub struct EigenReport {
     pub coordinates: Vec<&'static str>,
     /// Largest |dU/dq| at the equilibrium (should be ~0).
     pub residual: f64,
-    /// Eigenvalues (real, imaginary), sorted by imaginary part, descending.
+    /// Eigenvalues (real, imaginary) \[1/s\] (imaginary part in rad/s),
+    /// sorted by imaginary part, descending.
     pub eigenvalues: Vec<(f64, f64)>,
+    /// The mode each eigenvalue belongs to: the coordinate that dominates
+    /// (by kinetic-energy weight) the undamped mode `K phi = w^2 M phi`
+    /// whose `w` is nearest `|lambda|`.
+    pub modes: Vec<String>,
+}
+
+/// A coordinate's name with what it is, for the modes.
+pub fn describe(coordinate: &str) -> String {
+    let what = match coordinate {
+        "rho" => "radial bending",
+        "phi" => "tangential bending (whirl)",
+        "theta" => "stator rotation",
+        "alpha" => "rotor rotation (torsion)",
+        "psi" => "rotor tilt",
+        "x" | "y" => "lateral bending",
+        _ => "",
+    };
+    format!("{coordinate} ({what})")
+}
+
+/// Assigns each eigenvalue to the nearest undamped frequency in `omegas`,
+/// each used at most twice (a conjugate pair or two real roots).
+pub fn assign_modes(eigenvalues: &[(f64, f64)], omegas: &[f64]) -> Vec<usize> {
+    let mut used = vec![0usize; omegas.len()];
+    eigenvalues
+        .iter()
+        .map(|&(re, im)| {
+            let mag = re.hypot(im);
+            let j = (0..omegas.len())
+                .filter(|&j| used[j] < 2)
+                .min_by(|&a, &b| (omegas[a] - mag).abs().total_cmp(&(omegas[b] - mag).abs()))
+                .unwrap_or(0);
+            if let Some(u) = used.get_mut(j) {
+                *u += 1;
+            }
+            j
+        })
+        .collect()
 }
 
 impl EigenReport {
@@ -37,14 +78,17 @@ impl EigenReport {
     pub fn text(&self) -> String {
         use std::fmt::Write;
         let mut s = format!(
-            "model {}  contact (lambda=1): {}  coordinates: {}\n",
+            "scenario model {}; linearized: {}\ncontact (lambda=1): {}  coordinates: {}\n",
             self.model,
+            self.linearized,
             self.contact,
             self.coordinates.join(", ")
         );
         let _ = writeln!(s, "equilibrium rho = {:.6e} m (eq. 3.53), theta = alpha, phi = 0; residual |dU/dq| = {:.2e}", self.rho, self.residual);
-        for (re, im) in &self.eigenvalues {
-            let _ = writeln!(s, "  {re:+.6e} {im:+.6e}i");
+        let _ = writeln!(s, "eigenvalues [1/s]              |lambda|/2pi [Hz]  mode");
+        for ((re, im), mode) in self.eigenvalues.iter().zip(&self.modes) {
+            let f = re.hypot(*im) / std::f64::consts::TAU;
+            let _ = writeln!(s, "  {re:+.6e} {im:+.6e}i  {f:>12.4}  {mode}");
         }
         s
     }
@@ -132,12 +176,15 @@ pub fn linearize<L: Lagrangian<N>, const N: usize>(
     let m = DMatrix::from_fn(n, n, |i, j| mass[keep[i]][keep[j]]);
     let kk = DMatrix::from_fn(n, n, |i, j| k[keep[i]][keep[j]]);
     let cc = DMatrix::from_fn(n, n, |i, j| c[keep[i]][keep[j]]);
-    let minv = m.try_inverse().expect("the mass matrix is invertible");
+    let minv = m
+        .clone()
+        .try_inverse()
+        .expect("the mass matrix is invertible");
     let mut a = DMatrix::<f64>::zeros(2 * n, 2 * n);
     for i in 0..n {
         a[(i, n + i)] = 1.0;
     }
-    let mk = -&minv * kk;
+    let mk = -&minv * &kk;
     let mc = -&minv * cc;
     for i in 0..n {
         for j in 0..n {
@@ -149,8 +196,38 @@ pub fn linearize<L: Lagrangian<N>, const N: usize>(
     let mut eigenvalues: Vec<(f64, f64)> = ev.iter().map(|z| (z.re, z.im)).collect();
     eigenvalues.sort_by(|x, y| y.1.total_cmp(&x.1).then(y.0.total_cmp(&x.0)));
     let names = model.coordinate_names();
+    // Undamped modes: with M = L L^T, L^-1 K L^-T y = w^2 y, phi = L^-T y.
+    let (omegas, dominant): (Vec<f64>, Vec<usize>) = match m.clone().cholesky() {
+        Some(ch) => {
+            let linv = ch
+                .l()
+                .try_inverse()
+                .expect("a Cholesky factor is invertible");
+            let sym = &linv * &kk * linv.transpose();
+            let se = nalgebra::SymmetricEigen::new((&sym + sym.transpose()) * 0.5);
+            (0..n)
+                .map(|j| {
+                    let phi = linv.transpose() * se.eigenvectors.column(j);
+                    let dom = (0..n)
+                        .max_by(|&a, &b| {
+                            let w = |i: usize| phi[i].abs() * m[(i, i)].sqrt();
+                            w(a).total_cmp(&w(b))
+                        })
+                        .unwrap_or(0);
+                    (se.eigenvalues[j].max(0.0).sqrt(), dom)
+                })
+                .unzip()
+        }
+        None => (vec![0.0], vec![0]),
+    };
+    let modes = assign_modes(&eigenvalues, &omegas)
+        .into_iter()
+        .map(|j| describe(names[keep[dominant[j]]]))
+        .collect();
     EigenReport {
         model: model.name(),
+        linearized: String::new(),
+        modes,
         contact,
         rho,
         coordinates: keep.iter().map(|&i| names[i]).collect(),
@@ -174,7 +251,21 @@ pub fn eigen(sc: &Scenario, force_contact: bool) -> EigenReport {
     let rho = equilibrium_rho(p.k_r, p.rho0, p.k_p, delta, contact);
     let pres = sc.model.speed_driven();
     let (k_p, c_p) = (sc.law.k_p, sc.law.c_p);
-    match sc.model {
+    let stator = if pres {
+        "stator angle prescribed by the speed drive (dropped)"
+    } else {
+        "stator free"
+    };
+    let linearized = match sc.model {
+        ModelKind::Melakhessou4 => format!("the Melakhessou two-section ROM, {stator}"),
+        ModelKind::Liao4 | ModelKind::Liao3 => format!("the Liao two-section ROM, {stator}"),
+        ModelKind::Liao5 => format!("the Liao ROM with rotor tilt, {stator}"),
+        ModelKind::Exact4 | ModelKind::Exact3 => format!("the Cartesian (exact) ROM, {stator}"),
+        ModelKind::Rapier => format!(
+            "the multibody rig has no closed-form Jacobian: the Cartesian ROM (rom.exact4) with the rig's lumped parameters, {stator}"
+        ),
+    };
+    let mut r = match sc.model {
         ModelKind::Melakhessou4 => linearize(
             &TwoSection {
                 p,
@@ -205,5 +296,25 @@ pub fn eigen(sc: &Scenario, force_contact: bool) -> EigenReport {
         ModelKind::Exact4 | ModelKind::Exact3 | ModelKind::Rapier => {
             linearize(&Cartesian { p }, k_p, c_p, delta, rho, contact, pres)
         }
+    };
+    r.model = sc.model.name();
+    r.linearized = linearized;
+    r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_mode_takes_a_conjugate_pair_of_the_nearest_frequency() {
+        // Two modes at 6 and 48 rad/s, lightly damped: +-48i go to mode 1,
+        // +-6i to mode 0, whatever the order of the frequencies.
+        let ev = [(-0.1, 48.0), (-0.01, 6.0), (-0.01, -6.0), (-0.1, -48.0)];
+        assert_eq!(assign_modes(&ev, &[48.0, 6.0]), vec![0, 1, 1, 0]);
+        // Two equal frequencies: each takes one pair.
+        let ev = [(0.0, 6.0), (0.0, 6.0), (0.0, -6.0), (0.0, -6.0)];
+        let a = assign_modes(&ev, &[6.0, 6.0]);
+        assert_eq!(a.iter().filter(|&&j| j == 0).count(), 2);
     }
 }

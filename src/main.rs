@@ -36,7 +36,8 @@ enum Command {
         /// scenarios: DIR/<name> each, default out/<name>].
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
-        /// Print the summary as JSON instead of a table.
+        /// Print each run's summary.json object on one line (JSON Lines)
+        /// instead of a table.
         #[arg(long)]
         json: bool,
         /// Also draw orbit.png, rho.png, phase-portrait.png and spectra.png.
@@ -141,7 +142,9 @@ enum Command {
     Reduce {
         /// The rig (URDF).
         urdf: PathBuf,
-        /// Write the ROM scenario here (atomically) [default: stdout after the table].
+        /// Write the ROM scenario here (atomically) [default: stdout]. The
+        /// table goes to stderr either way, so `drillsim reduce X > s.toml`
+        /// gives a scenario file (as `model` writes its URDF to stdout).
         #[arg(long, value_name = "FILE")]
         out: Option<PathBuf>,
         /// The ROM of the scenario.

@@ -269,10 +269,13 @@ pub struct Settings {
     pub params: crate::model::params::RomParams,
     /// Contact law.
     pub contact: crate::model::contact::ContactLaw,
-    /// Drive, in words.
-    pub drive: String,
-    /// Integrator, in words.
-    pub integrator: String,
+    /// Drive: `{"kind": "torque", "torque": N m}` or `{"kind": "speed",
+    /// "omega0": rad/s, "omega1": rad/s, "ramp_time": s}`.
+    pub drive: serde_json::Value,
+    /// Integrator: `{"engine": "rom", "method": "dop853", "rtol", "atol",
+    /// "max_step": s, "locate_events"}` (`"rk4"` with `"dt"`), or the rig's
+    /// `{"engine": "rapier", "dt": s, ...RapierSettings, "rig": source}`.
+    pub integrator: serde_json::Value,
     /// Simulated time \[s\].
     pub duration: f64,
     /// Samples per second.
@@ -287,16 +290,83 @@ impl Settings {
         Settings {
             params: sc.params,
             contact: sc.law,
-            drive: format!("{:?}", sc.drive),
-            integrator: match &sc.rig {
-                Some(r) => format!("{:?} (rig from {})", r.settings, r.source),
-                None => format!("{:?}", sc.integrator),
-            },
+            drive: drive_json(&sc.drive),
+            integrator: integrator_json(sc),
             duration: sc.duration,
             sample_rate: sc.sample_rate,
             transient: sc.transient,
         }
     }
+}
+
+/// The drive as JSON (see [`Settings::drive`]).
+pub fn drive_json(d: &crate::model::drive::Drive) -> serde_json::Value {
+    use crate::model::drive::Drive;
+    match *d {
+        Drive::Torque(t) => serde_json::json!({"kind": "torque", "torque": t}),
+        Drive::Speed {
+            omega0,
+            omega1,
+            ramp_time,
+        } => {
+            serde_json::json!({"kind": "speed", "omega0": omega0, "omega1": omega1, "ramp_time": ramp_time})
+        }
+    }
+}
+
+/// The integrator as JSON (see [`Settings::integrator`]).
+pub fn integrator_json(sc: &Scenario) -> serde_json::Value {
+    use crate::rom::simulate::Method;
+    match &sc.rig {
+        Some(r) => {
+            let mut v = serde_json::to_value(r.settings).unwrap_or_default();
+            if let Some(o) = v.as_object_mut() {
+                o.insert("engine".into(), "rapier".into());
+                o.insert("rig".into(), r.source.clone().into());
+            }
+            v
+        }
+        None => {
+            let le = sc.integrator.locate_events;
+            match sc.integrator.method {
+                Method::Dop853 {
+                    rtol,
+                    atol,
+                    max_step,
+                } => {
+                    serde_json::json!({"engine": "rom", "method": "dop853", "rtol": rtol, "atol": atol, "max_step": max_step, "locate_events": le})
+                }
+                Method::Rk4 { dt } => {
+                    serde_json::json!({"engine": "rom", "method": "rk4", "dt": dt, "locate_events": le})
+                }
+            }
+        }
+    }
+}
+
+/// Why a scenario does not conserve mechanical energy (`None`: it does,
+/// unless its contact dissipates and the run touches the shell, see
+/// [`contact_dissipates`]).
+pub fn energy_not_conserved(sc: &Scenario) -> Option<String> {
+    use crate::model::drive::Drive;
+    let p = &sc.params;
+    if sc.model == ModelKind::Rapier {
+        return Some("the multibody engine (Rapier's implicit solver) dissipates by design".into());
+    }
+    match sc.drive {
+        Drive::Speed { .. } => return Some("a speed drive does work on the stator".into()),
+        Drive::Torque(t) if t != 0.0 => return Some("the drive torque does work".into()),
+        Drive::Torque(_) => {}
+    }
+    if p.c_r != 0.0 || p.c_t != 0.0 || p.c_tor != 0.0 {
+        return Some("viscous damping (rig.c_r, c_t, c_tor)".into());
+    }
+    None
+}
+
+/// Whether contact with the shell dissipates (friction or contact damping).
+pub fn contact_dissipates(sc: &Scenario) -> bool {
+    sc.law.c_p != 0.0 || sc.law.friction.max_coefficient() != 0.0
 }
 
 /// Runs a scenario and writes `samples.csv` and `summary.json` into `dir`.
@@ -309,7 +379,8 @@ pub fn run_to_dir(
     std::fs::create_dir_all(dir)?;
     let mut csv = CsvSink::create(&dir.join("samples.csv"))?;
     let mut frames = FramesCsvSink::new(&dir.join("frames.csv"));
-    let mut acc = SummaryAccumulator::new(sc.transient);
+    let mut acc = SummaryAccumulator::new(sc.transient)
+        .conservation(energy_not_conserved(sc), contact_dissipates(sc));
     let report = {
         let mut tee = Tee::new();
         tee.push(&mut csv);
@@ -371,22 +442,22 @@ pub fn distinct_names(scs: &[Scenario]) -> Result<(), String> {
     Ok(())
 }
 
-/// What `drillsim run` prints for one run: a table, or with `json` the
-/// report and the statistics as JSON.
+/// What `drillsim run --json` prints for one run: its `summary.json` object
+/// on one line (JSON Lines: one line per run).
+pub fn summary_line(dir: &Path) -> std::io::Result<String> {
+    let text = std::fs::read(dir.join("summary.json"))?;
+    let v: serde_json::Value = serde_json::from_slice(&text).map_err(std::io::Error::other)?;
+    Ok(format!("{v}\n"))
+}
+
+/// What `drillsim run` prints for one run: a table.
 pub fn report_text(
     sc: &Scenario,
     dir: &Path,
     report: &RunReport,
     stats: &Option<Statistics>,
-    json: bool,
 ) -> String {
     use std::fmt::Write;
-    if json {
-        return format!(
-            "{}\n",
-            serde_json::to_string_pretty(&(report, stats)).unwrap_or_default()
-        );
-    }
     let mut s = String::new();
     let _ = writeln!(s, "{:<22} {}", "model", sc.model.name());
     let _ = writeln!(
@@ -435,7 +506,8 @@ pub struct RunOptions {
     /// 3-D frames per simulated second in a recording, instead of each
     /// scenario's `[output] frame_rate` (checked > 0 by the caller).
     pub frame_rate: Option<f64>,
-    /// Print the reports as JSON.
+    /// Print each run's `summary.json` object as one line (JSON Lines)
+    /// instead of a table.
     pub json: bool,
     /// No progress on stderr.
     pub quiet: bool,
@@ -454,6 +526,12 @@ pub fn run_many(
 ) -> bool {
     let mut ok = true;
     for (i, sc) in scs.iter().enumerate() {
+        if sc.sweep.is_some() {
+            eprintln!(
+                "note: {} has a [sweep] table, which `drillsim run` ignores (it runs the base scenario once); `drillsim sweep {}` runs the grid",
+                sc.source, sc.source
+            );
+        }
         let dir = &dirs[i];
         eprintln!(
             "running {} ({}, {} s) into {}",
@@ -499,7 +577,17 @@ pub fn run_many(
                 ok = false;
             }
             Ok((report, stats)) => {
-                print!("{}", report_text(sc, dir, &report, &stats, opts.json));
+                if opts.json {
+                    match summary_line(dir) {
+                        Ok(l) => print!("{l}"),
+                        Err(e) => {
+                            eprintln!("error: reading {}: {e}", dir.join("summary.json").display());
+                            ok = false;
+                        }
+                    }
+                } else {
+                    print!("{}", report_text(sc, dir, &report, &stats));
+                }
                 if let Outcome::Diverged { t, reason } = &report.outcome {
                     eprintln!(
                         "error: the simulation diverged at t = {t} s: {reason}; the samples up to then are in {}",

@@ -41,8 +41,37 @@ pub struct Statistics {
     pub whirl_direction: WhirlDirection,
     /// Largest normal force \[N\].
     pub f_n_max: f64,
-    /// Largest |E(t) - E(0)| / |E(0)| over the whole run (meaningful without drive work and friction).
-    pub energy_drift: f64,
+    /// Where the scenario conserves energy (no drive work, no damping, no
+    /// friction or contact damping at work): the largest `|E(t) - E(0)|`
+    /// over the whole run divided by the energy scale `max_t |E(t)|`, else
+    /// `None` (`null`) with the reason in `energy_drift_note`.
+    pub energy_drift: Option<f64>,
+    /// Why `energy_drift` is `null` (absent when it is reported).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub energy_drift_note: Option<String>,
+}
+
+/// Energies below this \[J\] are no scale for a relative drift.
+pub const ENERGY_FLOOR: f64 = 1e-12;
+
+/// The energy drift of a run: `max |E - E0| / max |E|` where `not_conserved`
+/// is `None`, else `None` with the reason; `None` with a note also when the
+/// energy scale is below [`ENERGY_FLOOR`].
+pub fn energy_drift(
+    not_conserved: Option<&str>,
+    max_dev: f64,
+    scale: f64,
+) -> (Option<f64>, Option<String>) {
+    match not_conserved {
+        Some(why) => (None, Some(format!("energy is not conserved: {why}"))),
+        None if !(scale >= ENERGY_FLOOR) => (
+            None,
+            Some(format!(
+                "the energy stays below {ENERGY_FLOOR:e} J: no scale"
+            )),
+        ),
+        None => (Some(max_dev / scale), None),
+    }
 }
 
 /// Accumulates [`Statistics`] as samples arrive.
@@ -59,7 +88,11 @@ pub struct SummaryAccumulator {
     rho_min: f64,
     f_n_max: f64,
     e0: Option<f64>,
-    drift: f64,
+    max_dev: f64,
+    scale: f64,
+    not_conserved: Option<String>,
+    contact_dissipates: bool,
+    touched: bool,
     /// The outcome, once finished.
     pub outcome: Option<Outcome>,
 }
@@ -79,9 +112,22 @@ impl SummaryAccumulator {
             rho_min: f64::INFINITY,
             f_n_max: 0.0,
             e0: None,
-            drift: 0.0,
+            max_dev: 0.0,
+            scale: 0.0,
+            not_conserved: None,
+            contact_dissipates: false,
+            touched: false,
             outcome: None,
         }
+    }
+
+    /// States why the scenario does not conserve energy (`None`: it does),
+    /// and whether contact dissipates (friction or contact damping), which
+    /// counts only if the run touches the shell.
+    pub fn conservation(mut self, not_conserved: Option<String>, contact_dissipates: bool) -> Self {
+        self.not_conserved = not_conserved;
+        self.contact_dissipates = contact_dissipates;
+        self
     }
 
     /// The statistics so far (`None` before the first sample after the transient).
@@ -99,6 +145,12 @@ impl SummaryAccumulator {
         } else {
             WhirlDirection::Backward
         };
+        let why = self.not_conserved.clone().or_else(|| {
+            (self.touched && self.contact_dissipates)
+                .then(|| "friction or contact damping in contact with the shell".to_string())
+        });
+        let (energy_drift, energy_drift_note) =
+            energy_drift(why.as_deref(), self.max_dev, self.scale);
         Some(Statistics {
             window_start: a.t,
             window_end: b.t,
@@ -115,7 +167,8 @@ impl SummaryAccumulator {
             whirl_over_spin: ratio(dw, dal),
             whirl_direction: direction,
             f_n_max: self.f_n_max,
-            energy_drift: self.drift,
+            energy_drift,
+            energy_drift_note,
         })
     }
 
@@ -131,9 +184,9 @@ impl Sink for SummaryAccumulator {
             self.first = Some(*s);
         }
         let e0 = *self.e0.get_or_insert(s.energy);
-        if e0 != 0.0 {
-            self.drift = self.drift.max(((s.energy - e0) / e0).abs());
-        }
+        self.max_dev = self.max_dev.max((s.energy - e0).abs());
+        self.scale = self.scale.max(s.energy.abs());
+        self.touched |= s.state != ContactState::Free;
         self.last = Some(*s);
         if s.t + 1e-12 < self.transient {
             return Ok(());
@@ -157,5 +210,19 @@ impl Sink for SummaryAccumulator {
     fn finish(&mut self, outcome: &Outcome) -> std::io::Result<()> {
         self.outcome = Some(outcome.clone());
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn drift_only_where_energy_is_conserved_and_has_a_scale() {
+        assert_eq!(energy_drift(None, 1e-9, 1e-3), (Some(1e-6), None));
+        let (d, note) = energy_drift(Some("a speed drive does work"), 1e-9, 1e-3);
+        assert!(d.is_none() && note.unwrap().contains("speed drive"));
+        let (d, note) = energy_drift(None, 1e-16, 1e-15);
+        assert!(d.is_none() && note.unwrap().contains("below"));
     }
 }

@@ -416,3 +416,176 @@ fn run_shows_plain_progress_lines_when_stderr_is_piped() {
     );
     assert!(lines(true).is_empty(), "--quiet silences progress");
 }
+
+/// `--json` prints each run's summary.json object, one per line (JSON Lines);
+/// `settings.drive` and `settings.integrator` are structured; `energy_drift`
+/// is a number only where the scenario conserves energy (here: no drive
+/// torque, no damping, a small swing about rho0 = 19 mm that never reaches
+/// the 19.5 mm clearance), else null
+/// with the reason.
+#[test]
+fn run_json_is_json_lines_of_summaries_and_drift_only_where_energy_is_conserved() {
+    let d = tmpdir("json");
+    let driven = d.join("driven.toml");
+    std::fs::write(&driven, GOOD).unwrap();
+    let free = d.join("free.toml");
+    std::fs::write(
+        &free,
+        GOOD.replace("torque = 0.0205", "torque = 0.0\n[initial]\nrho = 0.0188"),
+    )
+    .unwrap();
+    let out = drillsim()
+        .args(["run", "--json", "--quiet", "--out"])
+        .arg(d.join("out"))
+        .arg(&driven)
+        .arg(&free)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<serde_json::Value> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("each line is one JSON object"))
+        .collect();
+    assert_eq!(lines.len(), 2, "{text}");
+    for (v, name) in lines.iter().zip(["driven", "free"]) {
+        let file: serde_json::Value = serde_json::from_slice(
+            &std::fs::read(d.join("out").join(name).join("summary.json")).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(v, &file, "the line is the run's summary.json");
+        assert_eq!(v["settings"]["drive"]["kind"], "torque");
+        assert_eq!(v["settings"]["integrator"]["engine"], "rom");
+        assert!(v["settings"]["integrator"]["rtol"].is_number());
+    }
+    let st = |i: usize| &lines[i]["statistics"];
+    assert!(st(0)["energy_drift"].is_null());
+    assert!(st(0)["energy_drift_note"]
+        .as_str()
+        .unwrap()
+        .contains("drive torque"));
+    let drift = st(1)["energy_drift"].as_f64().expect("conserved: a number");
+    // atol 1e-10 m on a 0.2 mm swing: a relative energy error ~ 2 atol / A
+    // = 1e-6; a factor 100 of margin.
+    assert!(
+        drift > 0.0 && drift < 1e-4,
+        "DOP853 conserves energy to its tolerances: {drift}"
+    );
+    assert!(st(1).get("energy_drift_note").is_none());
+}
+
+/// `run` on a sweep file says on stderr that `[sweep]` is ignored and names
+/// `drillsim sweep`.
+#[test]
+fn run_on_a_sweep_file_says_the_sweep_is_ignored() {
+    let d = tmpdir("sweepnote");
+    let f = d.join("s.toml");
+    std::fs::write(
+        &f,
+        format!("{GOOD}[sweep]\nmode = \"independent\"\ncontact.mu = [0.1, 0.3]\n")
+            .replace("duration = 2.0", "duration = 0.2"),
+    )
+    .unwrap();
+    let out = drillsim()
+        .args(["run", "--quiet", "--out"])
+        .arg(d.join("o"))
+        .arg(&f)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains("[sweep]") && err.contains("ignores") && err.contains("drillsim sweep"),
+        "{err}"
+    );
+}
+
+/// `drillsim reduce X > s.toml` gives a scenario that `drillsim check`
+/// accepts: the table goes to stderr.
+#[test]
+fn reduce_to_stdout_gives_a_scenario_file() {
+    let d = tmpdir("reduce");
+    let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/lab-rig.urdf");
+    let out = drillsim().arg("reduce").arg(&urdf).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let f = d.join("s.toml");
+    std::fs::write(&f, &out.stdout).unwrap();
+    let check = drillsim().arg("check").arg(&f).output().unwrap();
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stderr)
+    );
+    assert!(
+        !String::from_utf8_lossy(&out.stderr).is_empty(),
+        "the table is on stderr"
+    );
+}
+
+/// `drillsim eigen` names the scenario's model and what it linearized, with
+/// units and a mode per eigenvalue: for rom.liao3 (stator prescribed) the
+/// pair near sqrt(k_r / (m + m_b)) is bending (rho, phi), the fastest is the
+/// rotor's torsion; a rapier scenario says it linearizes a ROM instead.
+#[test]
+fn eigen_names_the_model_linearized_and_the_modes() {
+    let sc = |f: &str| {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenarios")
+            .join(f)
+    };
+    let out = drillsim()
+        .args(["eigen", "--json"])
+        .arg(sc("rom-default.toml"))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["model"], "rom.liao3");
+    assert!(v["linearized"].as_str().unwrap().contains("prescribed"));
+    let ev = v["eigenvalues"].as_array().unwrap();
+    let modes = v["modes"].as_array().unwrap();
+    assert_eq!(ev.len(), modes.len());
+    let w_bend = (27.2f64 / (0.708 + 0.028)).sqrt();
+    let mut bending = Vec::new();
+    for (e, m) in ev.iter().zip(modes) {
+        let w = e[0].as_f64().unwrap().hypot(e[1].as_f64().unwrap());
+        if (w - w_bend).abs() < 0.05 * w_bend {
+            bending.push(m.as_str().unwrap().split(' ').next().unwrap().to_string());
+        }
+    }
+    bending.sort();
+    bending.dedup();
+    assert_eq!(bending, ["phi", "rho"], "{modes:?}");
+    assert!(modes[0].as_str().unwrap().starts_with("alpha"), "{modes:?}");
+    let text = drillsim()
+        .arg("eigen")
+        .arg(sc("rom-default.toml"))
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&text.stdout);
+    assert!(
+        text.contains("rom.liao3")
+            && !text.contains("liao4")
+            && text.contains("[1/s]")
+            && text.contains("[Hz]"),
+        "{text}"
+    );
+    let rig = drillsim()
+        .arg("eigen")
+        .arg(sc("default.toml"))
+        .output()
+        .unwrap();
+    let rig = String::from_utf8_lossy(&rig.stdout);
+    assert!(
+        rig.contains("model rapier") && rig.contains("no closed-form Jacobian"),
+        "{rig}"
+    );
+}
