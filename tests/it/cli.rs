@@ -589,3 +589,86 @@ fn eigen_names_the_model_linearized_and_the_modes() {
         "{rig}"
     );
 }
+
+/// The whirl direction a shipped scenario's header claims for the run (a
+/// `# What the run shows:` line naming forward or backward whirl).
+fn claimed_whirl(text: &str) -> Option<&'static str> {
+    let claim: String = text
+        .lines()
+        .take_while(|l| l.starts_with('#'))
+        .skip_while(|l| !l.starts_with("# What the run shows:"))
+        .take_while(|l| l.starts_with("# What the run shows:") || !l.starts_with("# What"))
+        .map(|l| l.trim_start_matches('#').trim())
+        .collect::<Vec<_>>()
+        .join(" ");
+    match (
+        claim.contains("forward whirl"),
+        claim.contains("backward whirl"),
+    ) {
+        (true, false) => Some("forward"),
+        (false, true) => Some("backward"),
+        _ => None,
+    }
+}
+
+/// Every shipped non-sweep scenario whose header says what the run shows
+/// (`# What the run shows: ... backward whirl`) gets that whirl direction.
+/// Today only `default.toml` makes such a claim (about 40 s of rig run on a
+/// loaded machine); the experiment scenarios' headers say what the
+/// experiment showed, which is not a claim about the run.
+#[test]
+fn shipped_scenario_headers_state_the_whirl_the_run_shows() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let out_root = tmpdir("claims");
+    let mut checked = Vec::new();
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    paths.sort();
+    for path in paths {
+        let text = std::fs::read_to_string(&path).unwrap();
+        if text.contains("\n[sweep]") {
+            continue;
+        }
+        let Some(claim) = claimed_whirl(&text) else {
+            continue;
+        };
+        let out = drillsim()
+            .args(["run", "--quiet", "--json", "--out"])
+            .arg(out_root.join(path.file_stem().unwrap()))
+            .arg(&path)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(
+            v["statistics"]["whirl_direction"],
+            claim,
+            "{}: the header claims {claim} whirl",
+            path.display()
+        );
+        checked.push(path);
+    }
+    assert!(
+        checked.iter().any(|p| p.ends_with("default.toml")),
+        "default.toml states its run's whirl: {checked:?}"
+    );
+}
+
+#[test]
+fn claimed_whirl_reads_only_the_run_claim() {
+    assert_eq!(
+        claimed_whirl("# What the experiment showed: forward whirl.\nx = 1"),
+        None
+    );
+    assert_eq!(
+        claimed_whirl("# What the experiment showed: forward whirl.\n# What the run shows: backward\n# whirl (-1.9).\nx = 1"),
+        Some("backward")
+    );
+}
