@@ -36,7 +36,8 @@ enum Command {
         /// scenarios: DIR/<name> each, default out/<name>].
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
-        /// Print the summary as JSON instead of a table.
+        /// Print each run's summary.json object on one line (JSON Lines)
+        /// instead of a table.
         #[arg(long)]
         json: bool,
         /// Also draw orbit.png, rho.png, phase-portrait.png and spectra.png.
@@ -53,6 +54,10 @@ enum Command {
         /// scenario's [output] frame_rate, 60].
         #[arg(long, value_name = "HZ")]
         frame_rate: Option<f64>,
+        /// No progress on stderr (by default a bar on a terminal, else a
+        /// plain line at each tenth of the simulated time or every 30 s).
+        #[arg(long)]
+        quiet: bool,
     },
     /// Run the grid of a scenario's [sweep] table: runs.csv, poincare.csv,
     /// sweep.json and the figures in the output folder.
@@ -74,7 +79,8 @@ enum Command {
         /// round-robin); join the shard folders with `drillsim merge`.
         #[arg(long, value_name = "I/N")]
         shard: Option<String>,
-        /// No progress bar.
+        /// No progress on stderr (by default a bar on a terminal, else a
+        /// plain line at each tenth of the grid or every 30 s).
         #[arg(long)]
         quiet: bool,
     },
@@ -136,7 +142,9 @@ enum Command {
     Reduce {
         /// The rig (URDF).
         urdf: PathBuf,
-        /// Write the ROM scenario here (atomically) [default: stdout after the table].
+        /// Write the ROM scenario here (atomically) [default: stdout]. The
+        /// table goes to stderr either way, so `drillsim reduce X > s.toml`
+        /// gives a scenario file (as `model` writes its URDF to stdout).
         #[arg(long, value_name = "FILE")]
         out: Option<PathBuf>,
         /// The ROM of the scenario.
@@ -194,11 +202,13 @@ fn try_main(command: Command) -> Result<(), Failure> {
             plots,
             rerun,
             frame_rate,
+            quiet,
         } => {
             let opts = RunOptions {
                 plots,
                 frame_rate,
                 json,
+                quiet,
             };
             cli::run(&scenarios, out.as_deref(), rerun.as_ref(), opts)
         }

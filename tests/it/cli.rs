@@ -403,3 +403,297 @@ fn rig_penetrating_the_shell_stops_with_the_samples_kept() {
     let summary: serde_json::Value = read_summary(&d);
     assert_eq!(summary["run"]["outcome"]["status"], "diverged");
 }
+
+/// `run` with stderr piped (not a terminal) prints plain progress lines, one
+/// per tenth of the simulated time, ending at 100 %; `--quiet` prints none.
+#[test]
+fn run_shows_plain_progress_lines_when_stderr_is_piped() {
+    let d = tmpdir("progress");
+    let f = d.join("good.toml");
+    std::fs::write(&f, GOOD).unwrap();
+    let lines = |quiet: bool| {
+        let mut cmd = drillsim();
+        cmd.arg("run").arg(&f).arg("--out").arg(d.join("out"));
+        if quiet {
+            cmd.arg("--quiet");
+        }
+        let out = cmd.output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stderr)
+            .lines()
+            .filter(|l| l.starts_with("progress: good "))
+            .map(str::to_string)
+            .collect::<Vec<_>>()
+    };
+    let shown = lines(false);
+    assert_eq!(shown.len(), 10, "one line per tenth of 2 s: {shown:?}");
+    assert!(
+        shown[0].contains(" 10 %") && shown[0].contains("/ 2.0 s simulated"),
+        "{shown:?}"
+    );
+    assert!(
+        shown[9].contains(" 100 %") && shown[9].contains("ETA 0 s"),
+        "{shown:?}"
+    );
+    assert!(lines(true).is_empty(), "--quiet silences progress");
+}
+
+/// `--json` prints each run's summary.json object, one per line (JSON Lines);
+/// `settings.drive` and `settings.integrator` are structured; `energy_drift`
+/// is a number only where the scenario conserves energy (here: no drive
+/// torque, no damping, a small swing about rho0 = 19 mm that never reaches
+/// the 19.5 mm clearance), else null
+/// with the reason.
+#[test]
+fn run_json_is_json_lines_of_summaries_and_drift_only_where_energy_is_conserved() {
+    let d = tmpdir("json");
+    let driven = d.join("driven.toml");
+    std::fs::write(&driven, GOOD).unwrap();
+    let free = d.join("free.toml");
+    std::fs::write(
+        &free,
+        GOOD.replace("torque = 0.0205", "torque = 0.0\n[initial]\nrho = 0.0188"),
+    )
+    .unwrap();
+    let out = drillsim()
+        .args(["run", "--json", "--quiet", "--out"])
+        .arg(d.join("out"))
+        .arg(&driven)
+        .arg(&free)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<serde_json::Value> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("each line is one JSON object"))
+        .collect();
+    assert_eq!(lines.len(), 2, "{text}");
+    for (v, name) in lines.iter().zip(["driven", "free"]) {
+        let file: serde_json::Value = serde_json::from_slice(
+            &std::fs::read(d.join("out").join(name).join("summary.json")).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(v, &file, "the line is the run's summary.json");
+        assert_eq!(v["settings"]["drive"]["kind"], "torque");
+        assert_eq!(v["settings"]["integrator"]["engine"], "rom");
+        assert!(v["settings"]["integrator"]["rtol"].is_number());
+    }
+    let st = |i: usize| &lines[i]["statistics"];
+    assert!(st(0)["energy_drift"].is_null());
+    assert!(st(0)["energy_drift_note"]
+        .as_str()
+        .unwrap()
+        .contains("drive torque"));
+    let drift = st(1)["energy_drift"].as_f64().expect("conserved: a number");
+    // atol 1e-10 m on a 0.2 mm swing: a relative energy error ~ 2 atol / A
+    // = 1e-6; a factor 100 of margin.
+    assert!(
+        drift > 0.0 && drift < 1e-4,
+        "DOP853 conserves energy to its tolerances: {drift}"
+    );
+    assert!(st(1).get("energy_drift_note").is_none());
+}
+
+/// `run` on a sweep file says on stderr that `[sweep]` is ignored and names
+/// `drillsim sweep`.
+#[test]
+fn run_on_a_sweep_file_says_the_sweep_is_ignored() {
+    let d = tmpdir("sweepnote");
+    let f = d.join("s.toml");
+    std::fs::write(
+        &f,
+        format!("{GOOD}[sweep]\nmode = \"independent\"\ncontact.mu = [0.1, 0.3]\n")
+            .replace("duration = 2.0", "duration = 0.2"),
+    )
+    .unwrap();
+    let out = drillsim()
+        .args(["run", "--quiet", "--out"])
+        .arg(d.join("o"))
+        .arg(&f)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains("[sweep]") && err.contains("ignores") && err.contains("drillsim sweep"),
+        "{err}"
+    );
+}
+
+/// `drillsim reduce X > s.toml` gives a scenario that `drillsim check`
+/// accepts: the table goes to stderr.
+#[test]
+fn reduce_to_stdout_gives_a_scenario_file() {
+    let d = tmpdir("reduce");
+    let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/lab-rig.urdf");
+    let out = drillsim().arg("reduce").arg(&urdf).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let f = d.join("s.toml");
+    std::fs::write(&f, &out.stdout).unwrap();
+    let check = drillsim().arg("check").arg(&f).output().unwrap();
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stderr)
+    );
+    assert!(
+        !String::from_utf8_lossy(&out.stderr).is_empty(),
+        "the table is on stderr"
+    );
+}
+
+/// `drillsim eigen` names the scenario's model and what it linearized, with
+/// units and a mode per eigenvalue: for rom.liao3 (stator prescribed) the
+/// pair near sqrt(k_r / (m + m_b)) is bending (rho, phi), the fastest is the
+/// rotor's torsion; a rapier scenario says it linearizes a ROM instead.
+#[test]
+fn eigen_names_the_model_linearized_and_the_modes() {
+    let sc = |f: &str| {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenarios")
+            .join(f)
+    };
+    let out = drillsim()
+        .args(["eigen", "--json"])
+        .arg(sc("rom-default.toml"))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["model"], "rom.liao3");
+    assert!(v["linearized"].as_str().unwrap().contains("prescribed"));
+    let ev = v["eigenvalues"].as_array().unwrap();
+    let modes = v["modes"].as_array().unwrap();
+    assert_eq!(ev.len(), modes.len());
+    let w_bend = (27.2f64 / (0.708 + 0.028)).sqrt();
+    let mut bending = Vec::new();
+    for (e, m) in ev.iter().zip(modes) {
+        let w = e[0].as_f64().unwrap().hypot(e[1].as_f64().unwrap());
+        if (w - w_bend).abs() < 0.05 * w_bend {
+            bending.push(m.as_str().unwrap().split(' ').next().unwrap().to_string());
+        }
+    }
+    bending.sort();
+    bending.dedup();
+    assert_eq!(bending, ["phi", "rho"], "{modes:?}");
+    assert!(modes[0].as_str().unwrap().starts_with("alpha"), "{modes:?}");
+    let text = drillsim()
+        .arg("eigen")
+        .arg(sc("rom-default.toml"))
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&text.stdout);
+    assert!(
+        text.contains("rom.liao3")
+            && !text.contains("liao4")
+            && text.contains("[1/s]")
+            && text.contains("[Hz]"),
+        "{text}"
+    );
+    let rig = drillsim()
+        .arg("eigen")
+        .arg(sc("default.toml"))
+        .output()
+        .unwrap();
+    let rig = String::from_utf8_lossy(&rig.stdout);
+    assert!(
+        rig.contains("model rapier") && rig.contains("no closed-form Jacobian"),
+        "{rig}"
+    );
+}
+
+/// The whirl direction a shipped scenario's header claims for the run (a
+/// `# What the run shows:` line naming forward or backward whirl).
+fn claimed_whirl(text: &str) -> Option<&'static str> {
+    let claim: String = text
+        .lines()
+        .take_while(|l| l.starts_with('#'))
+        .skip_while(|l| !l.starts_with("# What the run shows:"))
+        .take_while(|l| l.starts_with("# What the run shows:") || !l.starts_with("# What"))
+        .map(|l| l.trim_start_matches('#').trim())
+        .collect::<Vec<_>>()
+        .join(" ");
+    match (
+        claim.contains("forward whirl"),
+        claim.contains("backward whirl"),
+    ) {
+        (true, false) => Some("forward"),
+        (false, true) => Some("backward"),
+        _ => None,
+    }
+}
+
+/// Every shipped non-sweep scenario whose header says what the run shows
+/// (`# What the run shows: ... backward whirl`) gets that whirl direction.
+/// Today only `default.toml` makes such a claim (about 40 s of rig run on a
+/// loaded machine); the experiment scenarios' headers say what the
+/// experiment showed, which is not a claim about the run.
+#[test]
+fn shipped_scenario_headers_state_the_whirl_the_run_shows() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let out_root = tmpdir("claims");
+    let mut checked = Vec::new();
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    paths.sort();
+    for path in paths {
+        let text = std::fs::read_to_string(&path).unwrap();
+        if text.contains("\n[sweep]") {
+            continue;
+        }
+        let Some(claim) = claimed_whirl(&text) else {
+            continue;
+        };
+        let out = drillsim()
+            .args(["run", "--quiet", "--json", "--out"])
+            .arg(out_root.join(path.file_stem().unwrap()))
+            .arg(&path)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(
+            v["statistics"]["whirl_direction"],
+            claim,
+            "{}: the header claims {claim} whirl",
+            path.display()
+        );
+        checked.push(path);
+    }
+    assert!(
+        checked.iter().any(|p| p.ends_with("default.toml")),
+        "default.toml states its run's whirl: {checked:?}"
+    );
+}
+
+#[test]
+fn claimed_whirl_reads_only_the_run_claim() {
+    assert_eq!(
+        claimed_whirl("# What the experiment showed: forward whirl.\nx = 1"),
+        None
+    );
+    assert_eq!(
+        claimed_whirl("# What the experiment showed: forward whirl.\n# What the run shows: backward\n# whirl (-1.9).\nx = 1"),
+        Some("backward")
+    );
+}
