@@ -150,10 +150,18 @@ pub fn sweep(
 pub fn merge(dirs: &[PathBuf], out: Option<PathBuf>) -> Result<(), Failure> {
     let out = out.unwrap_or_else(|| dirs[0].clone());
     let (r, missing) = sweep::merge(dirs, &out)?;
-    if let Some(first) = missing.first() {
+    if let Some(first) = missing.points.first() {
+        let which = if missing.shards.is_empty() {
+            "run the missing shards".to_string()
+        } else {
+            format!(
+                "they belong to shard {}: run it (`drillsim sweep SCENARIO --shard I/N`) and merge again",
+                missing.shards.join(", ")
+            )
+        };
         return Err(failed(format!(
-            "{} of {} grid points are in none of the folders (first: {first}); run the missing shards",
-            missing.len(),
+            "{} of {} grid points are in none of the folders (first: {first}); {which}",
+            missing.points.len(),
             r.points
         )));
     }

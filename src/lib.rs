@@ -21,7 +21,8 @@
 //! 3. [`analysis`] (pure functions of records) and [`rig`] (the physical
 //!    rig, its URDF writer and reader, the discretized [`rig::chain::Chain`]).
 //! 4. [`rom`] and [`multibody`]: the two engines.
-//! 5. [`sink`]: CSV, summary, frames, Rerun recordings (and the one atomic writer).
+//! 5. [`sink`]: CSV, summary, frames, Rerun recordings (and the one atomic writer);
+//!    [`progress`]: progress on stderr (a bar on a terminal, plain lines otherwise), a sink too.
 //! 6. [`scenario`]: scenario files, parsed (only) and checked, one module per table.
 //! 7. [`plot`], [`reduce`] (ROM identification on the multibody, the impact
 //!    test), [`eigen`].

@@ -303,6 +303,11 @@ pub struct Manifest {
     pub scenario_hash: String,
     /// Grid points.
     pub points: usize,
+    /// How many shards the sweep in this folder is one of (`--shard I/N`:
+    /// N); absent when it is not sharded. Lets `merge` name the shards whose
+    /// points are missing.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shards: Option<usize>,
 }
 
 fn point_path(dir: &Path, index: usize) -> PathBuf {
@@ -337,13 +342,19 @@ fn write_point(dir: &Path, r: &PointResult) -> std::io::Result<()> {
     write_atomic(&point_path(dir, r.index), &json)
 }
 
-fn prepare(dir: &Path, base: &Scenario, grid: &Grid) -> Result<(), SweepError> {
+fn prepare(
+    dir: &Path,
+    base: &Scenario,
+    grid: &Grid,
+    shards: Option<usize>,
+) -> Result<(), SweepError> {
     std::fs::create_dir_all(dir.join("points"))?;
     let m = Manifest {
         source: base.source.clone(),
         text: base.text.clone(),
         scenario_hash: base.hash(),
         points: grid.points.len(),
+        shards,
     };
     let path = dir.join("manifest.json");
     if let Ok(bytes) = std::fs::read(&path) {
@@ -370,7 +381,8 @@ fn prepare(dir: &Path, base: &Scenario, grid: &Grid) -> Result<(), SweepError> {
 pub fn sweep(base: &Scenario, opts: &Options) -> Result<SweepReport, SweepError> {
     let start = std::time::Instant::now();
     let grid = grid::expand(base).map_err(SweepError::Input)?;
-    prepare(&opts.out, base, &grid)?;
+    let shards = (opts.shard.count > 1).then_some(opts.shard.count);
+    prepare(&opts.out, base, &grid, shards)?;
     let chains: Vec<&[Point]> = grid
         .points
         .chunk_by(|a, b| a.chain == b.chain)
@@ -452,11 +464,23 @@ fn finish(dir: &Path, base: &Scenario, grid: &Grid) -> Result<SweepReport, Sweep
     })
 }
 
+/// What a merge could not find: the grid points in none of the folders and,
+/// where the folders say how many shards the sweep was split into, the
+/// shards those points belong to (`I/N`).
+#[derive(Debug, Clone, Default)]
+pub struct Missing {
+    /// Indices of the missing grid points.
+    pub points: Vec<usize>,
+    /// The shards (`I/N`) that hold them, if the shard count is known.
+    pub shards: Vec<String>,
+}
+
 /// Joins the point files of shard folders into `out` (which may be one of
 /// them) and writes the outputs. All folders must hold the same scenario.
-pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(SweepReport, Vec<usize>), SweepError> {
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(SweepReport, Missing), SweepError> {
     let start = std::time::Instant::now();
     let mut manifest: Option<Manifest> = None;
+    let mut counts = std::collections::BTreeSet::new();
     for d in dirs {
         let path = d.join("manifest.json");
         let bytes = std::fs::read(&path).map_err(|e| {
@@ -464,6 +488,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(SweepReport, Vec<usize>), 
         })?;
         let m: Manifest = serde_json::from_slice(&bytes)
             .map_err(|e| SweepError::Other(format!("{}: {e}", path.display())))?;
+        counts.extend(m.shards);
         if let Some(first) = &manifest {
             if first.scenario_hash != m.scenario_hash {
                 return Err(SweepError::Other(format!(
@@ -484,7 +509,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(SweepReport, Vec<usize>), 
         .unwrap_or_else(|| "scenario".into());
     let base = crate::run::load_text(&m.text, &m.source, &stem).map_err(SweepError::Input)?;
     let grid = grid::expand(&base).map_err(SweepError::Input)?;
-    prepare(out, &base, &grid)?;
+    prepare(out, &base, &grid, None)?;
     for p in &grid.points {
         if read_point(out, p).is_some() {
             continue;
@@ -494,12 +519,23 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(SweepReport, Vec<usize>), 
         }
     }
     let mut report = finish(out, &base, &grid)?;
-    let missing: Vec<usize> = grid
+    let lost: Vec<&Point> = grid
         .points
         .iter()
         .filter(|p| read_point(out, p).is_none())
-        .map(|p| p.index)
         .collect();
+    let mut shards = Vec::new();
+    if let (1, Some(&count)) = (counts.len(), counts.first()) {
+        for index in 1..=count {
+            if lost.iter().any(|p| Shard { index, count }.holds(p.chain)) {
+                shards.push(format!("{index}/{count}"));
+            }
+        }
+    }
+    let missing = Missing {
+        points: lost.iter().map(|p| p.index).collect(),
+        shards,
+    };
     report.wall_time = start.elapsed().as_secs_f64();
     Ok((report, missing))
 }

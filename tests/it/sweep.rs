@@ -193,7 +193,11 @@ fn thread_count_resume_and_shards_give_identical_outputs() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("4 of 12 grid points"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("4 of 12 grid points"), "{err}");
+    // The shard folders say how many shards there are: the merge names the
+    // one whose points are missing (chains dealt round-robin: the third).
+    assert!(err.contains("shard 3/3"), "{err}");
     let merged = d.join("merged");
     ok(&drillsim()
         .arg("merge")
