@@ -44,7 +44,7 @@ trap cleanup EXIT
 # munge: the authentication daemon Slurm requires (one per machine).
 if ! munge -n 2>/dev/null | unmunge >/dev/null 2>&1; then
     mkdir -p /run/munge /var/log/munge /var/lib/munge
-    chown munge:munge /run/munge /var/log/munge /var/lib/munge
+    chown -R munge:munge /run/munge /var/log/munge /var/lib/munge
     chmod 0755 /run/munge
     [ -s /etc/munge/munge.key ] || { mungekey --create >/dev/null 2>&1 || /usr/sbin/create-munge-key -f >/dev/null; }
     chown munge:munge /etc/munge/munge.key
