@@ -30,7 +30,8 @@ impl fmt::Display for ScenarioError {
         } else if self.value.is_empty() {
             write!(f, "key `{}`: {}", self.key, self.rule)
         } else {
-            write!(f, "key `{}` = {}: {}", self.key, self.value, self.rule)
+            let value = for_display(&self.value);
+            write!(f, "key `{}` = {}: {}", self.key, value, self.rule)
         }
     }
 }
@@ -188,6 +189,52 @@ pub fn toml_error(text: &str, file: &str, e: &toml::de::Error) -> ScenarioError 
         value,
         rule: msg,
         line,
+    }
+}
+
+/// A user's string for an error message: escaped (control characters, NUL,
+/// quotes and non-ASCII as Rust escapes) and, past 40 characters, cut with
+/// the full length given, so a 50 MB value prints as one short line.
+pub fn shown(s: &str) -> String {
+    const KEEP: usize = 40;
+    let n = s.chars().count();
+    if n <= KEEP {
+        format!("{:?}", s).escape_default_non_ascii()
+    } else {
+        let head: String = s.chars().take(KEEP).collect();
+        let q = format!("{:?}", head).escape_default_non_ascii();
+        format!("{}...\" ({n} characters)", &q[..q.len() - 1])
+    }
+}
+
+/// A value for an error message as it stands: unchanged when short and
+/// printable (the common case: `-1`, `"rubber"`), else escaped and cut like
+/// [`shown`] (a value with a newline, a NUL or megabytes of text).
+pub fn for_display(value: &str) -> String {
+    if value.chars().count() <= 80 && !value.chars().any(char::is_control) {
+        value.to_string()
+    } else {
+        shown(value)
+    }
+}
+
+trait EscapeNonAscii {
+    fn escape_default_non_ascii(self) -> String;
+}
+
+impl EscapeNonAscii for String {
+    /// Rust's `{:?}` keeps printable non-ASCII characters; escape them too,
+    /// so that a message shows exactly which code points a name holds.
+    fn escape_default_non_ascii(self) -> String {
+        self.chars()
+            .map(|c| {
+                if c.is_ascii() {
+                    c.to_string()
+                } else {
+                    c.escape_unicode().to_string()
+                }
+            })
+            .collect()
     }
 }
 

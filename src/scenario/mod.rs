@@ -49,6 +49,7 @@ pub mod contact;
 pub mod drive;
 pub mod initial;
 pub mod integrator;
+pub mod name;
 pub mod output;
 pub mod rig;
 pub mod sweep;
@@ -400,6 +401,7 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Parsed, ScenarioError
             )
         })?;
     let duration = c.positive("duration", raw.duration)?;
+    name::check_name(&c, raw.name.as_deref(), stem)?;
     let rig = rig::parse(&c, &raw.rig, raw.rapier.as_ref(), model)?;
     let (friction, damping) = contact::parse(&c, &raw.contact)?;
     let (drive, rotor_torque) = drive::parse(&c, &raw.drive, model)?;
@@ -420,6 +422,7 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<Parsed, ScenarioError
         None => None,
     };
     let (rerun, frame_rate) = output::recording(&c, &raw.output)?;
+    name::check_rerun_file(&c, rerun.as_ref(), raw.output.rerun.as_deref())?;
     Ok(Parsed {
         source: file.to_string(),
         text: text.to_string(),
