@@ -229,6 +229,7 @@ pub fn reduce(
     let id = reduce::identify(&chain);
     eprint!("{}", reduce::table(&id));
     let text = reduce::rom_scenario(&id, &urdf.display().to_string(), model, speed_rpm, pair);
+    reduce::check::writable(&id, &text).map_err(|e| refused(format!("{}: {e}", urdf.display())))?;
     match out {
         None => print!("{text}"),
         Some(path) => {

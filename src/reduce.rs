@@ -21,6 +21,8 @@ use crate::rig::Rig;
 use rapier3d_f64::prelude::Vector;
 use serde::Serialize;
 
+pub mod check;
+
 /// What the identification found, with its analytic counterparts.
 #[derive(Debug, Clone, Serialize)]
 pub struct Identified {
@@ -359,6 +361,7 @@ pub fn rom_scenario_with_contact(
     contact: &str,
 ) -> String {
     let p = &id.params;
+    let source = check::comment_safe(source);
     format!(
         "# A reduced-order model of the rig in {source}, identified by `drillsim reduce`:\n\
          # stiffnesses from static tests on the multibody model (gravity on), the lateral\n\

@@ -31,6 +31,7 @@
 //!
 //! Every rod joint axis needs a spring; the shell needs its element.
 
+pub mod checks;
 pub mod extension;
 pub mod read;
 pub mod write;

@@ -106,6 +106,11 @@ impl MassAcc {
 /// Reads a URDF file into a chain (see the module docs for what it needs).
 pub fn read(path: &Path) -> Result<Chain, UrdfError> {
     let file = path.display().to_string();
+    super::checks::check_file_size(path).map_err(|problem| UrdfError {
+        file: file.clone(),
+        element: String::new(),
+        problem,
+    })?;
     let text = std::fs::read_to_string(path).map_err(|e| UrdfError {
         file: file.clone(),
         element: String::new(),
@@ -121,9 +126,15 @@ pub fn read_str(text: &str, file: &str) -> Result<Chain, UrdfError> {
         element: element.to_string(),
         problem,
     };
+    super::checks::check_xml(text).map_err(|e| err("", e))?;
     let robot = urdf_rs::read_from_string(text)
         .map_err(|e| err("", format!("does not parse as URDF: {e}")))?;
     let ext = extensions(text).map_err(|e| err("", e))?;
+    let spring_joints = ext.iter().filter(|(n, _)| n == "spring");
+    let spring_joints = spring_joints.filter_map(|(_, a)| a.get("joint").map(String::as_str));
+    super::checks::check_robot(&robot)
+        .and_then(|()| super::checks::check_springs(&robot, spring_joints))
+        .map_err(|(element, problem)| err(&element, problem))?;
     let (springs, shell_ext) = extension::values(&ext, &err)?;
     let (links, children) = tree(&robot, &err)?;
     let (bodies, joints, link_body) = fuse(&links, &children, &springs, &err)?;
@@ -490,6 +501,7 @@ fn in_chain_order(
                 "a massless link where mass is needed: a moving body must have mass > 0".into(),
             ));
         }
+        super::checks::check_body(name, mass, &inertia).map_err(|(el, p)| err(&el, p))?;
         out_bodies.push(Body {
             name: name.clone(),
             mass,
