@@ -136,13 +136,16 @@ pub fn sweep(
         Some(s) => s.map_err(|e| refused(format!("--shard: {e}")))?,
     };
     let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
+    let threads = sweep::limits::cap_threads(threads, |m| eprintln!("warning: {m}"));
     let opts = sweep::Options {
         out: dir.clone(),
         threads,
         shard,
         progress: crate::progress::Mode::detect(quiet),
     };
-    print!("{}", sweep::sweep(&sc, &opts)?.text(&dir));
+    let r = sweep::sweep(&sc, &opts)?;
+    r.warnings.iter().for_each(|w| eprintln!("warning: {w}"));
+    print!("{}", r.text(&dir));
     Ok(())
 }
 

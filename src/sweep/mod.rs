@@ -23,6 +23,7 @@
 
 pub mod figures;
 pub mod grid;
+pub mod limits;
 pub mod outputs;
 
 use crate::analysis::{self, poincare::Dot, Metrics, RigInfo};
@@ -245,6 +246,9 @@ pub struct SweepReport {
     pub wall_time: f64,
     /// Whether all points are present and the outputs were written.
     pub complete: bool,
+    /// What the user should know (an empty shard).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
 }
 
 impl SweepReport {
@@ -380,7 +384,7 @@ pub fn sweep(base: &Scenario, opts: &Options) -> Result<SweepReport, SweepError>
     let bar = crate::progress::Progress::new(opts.progress, &base.name, mine as f64, "runs");
     let done = std::sync::atomic::AtomicUsize::new(0);
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.threads)
+        .num_threads(opts.threads.min(limits::max_threads()))
         .build()
         .map_err(|e| SweepError::Other(format!("thread pool: {e}")))?;
     let quasi = grid.spec.mode == SweepMode::QuasiStatic;
@@ -425,6 +429,11 @@ pub fn sweep(base: &Scenario, opts: &Options) -> Result<SweepReport, SweepError>
         skipped += s;
     }
     let mut report = finish(dir, base, &grid)?;
+    report.warnings.extend(limits::empty_shard(
+        opts.shard,
+        grid.chains(),
+        grid.points.len(),
+    ));
     report.ran = ran;
     report.skipped = skipped;
     report.wall_time = start.elapsed().as_secs_f64();
@@ -449,6 +458,7 @@ fn finish(dir: &Path, base: &Scenario, grid: &Grid) -> Result<SweepReport, Sweep
         failed: count(Status::Failed),
         wall_time: 0.0,
         complete,
+        warnings: Vec::new(),
     })
 }
 
