@@ -5,6 +5,7 @@
 //! failure on the way), which `main` reports once.
 
 use crate::scenario::Scenario;
+use crate::sink::guard;
 use crate::sink::rerun::target::{plan, RerunTarget};
 use crate::sink::rerun::Recording;
 use crate::sweep::{grid::Shard, SweepError};
@@ -38,9 +39,9 @@ pub fn failed(msg: impl Display) -> Failure {
 
 impl From<SweepError> for Failure {
     fn from(e: SweepError) -> Self {
-        match e {
-            SweepError::Input(e) => refused(e),
-            e => failed(e),
+        Failure {
+            code: e.exit_code(),
+            msg: e.to_string(),
         }
     }
 }
@@ -60,12 +61,25 @@ pub fn write(path: &Path, text: &str) -> Result<(), Failure> {
         .map_err(|e| failed(format!("writing {}: {e}", path.display())))
 }
 
-/// `drillsim check`: validates a scenario (a sweep: every grid point).
-pub fn check(scenario: &Path) -> Result<(), Failure> {
+/// `drillsim check`: validates a scenario (a sweep: every grid point) and
+/// prints its output estimate, refused above the limits unless `allow_large`.
+pub fn check(scenario: &Path, allow_large: bool) -> Result<(), Failure> {
     let sc = load(scenario)?;
     if sc.sweep.is_some() {
         let g = sweep::grid::expand(&sc).map_err(refused)?;
         println!("sweep: {} grid points, all valid", g.points.len());
+        if let Some(e) = sweep::budget::estimate_grid(&g) {
+            println!(
+                "estimate: {}",
+                sweep::budget::describe_grid(&e, g.points.len())
+            );
+            if !allow_large {
+                sweep::budget::check_grid(&sc, &g, &e).map_err(refused)?;
+            }
+        }
+    } else {
+        let recorded = sc.rerun.as_ref().is_some_and(|t| *t != RerunTarget::Off);
+        estimate(&sc, sc.frame_rate, (recorded, false), allow_large, true)?;
     }
     println!(
         "{}: ok ({}, {} s, hash {})",
@@ -100,8 +114,38 @@ pub fn run(
     // The command line's recording takes every run; without it, each
     // scenario's own [output] rerun applies to its run.
     let targets: Vec<_> = scs.iter().map(|sc| sc.rerun.clone()).collect();
+    let plans = plan(rerun, &targets, &dirs, &root);
+    for (i, sc) in scs.iter().enumerate() {
+        let recorded = plans.iter().any(|p| p.runs.contains(&i));
+        let rate = opts.frame_rate.unwrap_or(sc.frame_rate);
+        estimate(sc, rate, (recorded, opts.plots), opts.allow_large, false)?;
+        guard::check_folder(&dirs[i], &guard::RUN_FILES).map_err(refused)?;
+    }
+    let mut lock_dirs: Vec<&Path> = dirs.iter().map(PathBuf::as_path).collect();
+    if dirs.len() > 1 && rerun.is_some() {
+        lock_dirs.push(&root);
+    }
+    let locks = guard::lock_all(&lock_dirs).map_err(locked)?;
+    let recordings = match open_recordings(plans, &scs) {
+        Ok(r) => r,
+        Err(f) => {
+            locks.into_iter().for_each(guard::FolderLock::undo);
+            return Err(f);
+        }
+    };
+    match run::run_many(&scs, &dirs, recordings, opts) {
+        true => Ok(()),
+        false => Err(failed("")),
+    }
+}
+
+/// Opens the recordings of `plans` (each run's folder made first).
+fn open_recordings(
+    plans: Vec<crate::sink::rerun::target::Plan>,
+    scs: &[Scenario],
+) -> Result<Vec<(Vec<usize>, Recording)>, Failure> {
     let mut recordings = Vec::new();
-    for p in plan(rerun, &targets, &dirs, &root) {
+    for p in plans {
         if let Some(folder) = p.folder_to_create() {
             std::fs::create_dir_all(folder)
                 .map_err(|e| refused(format!("cannot create {}: {e}", folder.display())))?;
@@ -116,10 +160,7 @@ pub fn run(
         eprintln!("recording {} to {}", name, rec.destination());
         recordings.push((p.runs, rec));
     }
-    match run::run_many(&scs, &dirs, recordings, opts) {
-        true => Ok(()),
-        false => Err(failed("")),
-    }
+    Ok(recordings)
 }
 
 /// `drillsim sweep`: runs (or resumes) the grid of a scenario's `[sweep]` table.
@@ -127,11 +168,12 @@ pub fn sweep(
     scenario: &Path,
     out: Option<PathBuf>,
     threads: usize,
-    shard: Option<&str>,
+    shard: Option<String>,
     quiet: bool,
+    allow_large: bool,
 ) -> Result<(), Failure> {
     let sc = load(scenario)?;
-    let shard = match shard.map(Shard::parse) {
+    let shard = match shard.as_deref().map(Shard::parse) {
         None => Shard::ALL,
         Some(s) => s.map_err(|e| refused(format!("--shard: {e}")))?,
     };
@@ -143,7 +185,7 @@ pub fn sweep(
         shard,
         progress: crate::progress::Mode::detect(quiet),
     };
-    let r = sweep::sweep(&sc, &opts)?;
+    let r = sweep::sweep_large(&sc, &opts, allow_large)?;
     r.warnings.iter().for_each(|w| eprintln!("warning: {w}"));
     print!("{}", r.text(&dir));
     Ok(())
@@ -177,6 +219,11 @@ pub fn eigen(scenario: &Path, contact: bool, json: bool) -> Result<(), Failure> 
 
 /// `drillsim model`: writes a rig (default: the lab rig) as URDF.
 pub fn model(rig_file: Option<&Path>, out: Option<&Path>) -> Result<(), Failure> {
+    let out = out
+        .map(guard::check_user_target)
+        .transpose()
+        .map_err(refused)?;
+    let out = out.as_deref();
     let rig = match rig_file {
         None => rig::Rig::lab(),
         Some(path) => rig::load(path).map_err(refused)?,
@@ -193,6 +240,7 @@ pub fn model(rig_file: Option<&Path>, out: Option<&Path>) -> Result<(), Failure>
 pub fn validate(suite: &str, out: &Path, fast: bool) -> Result<(), Failure> {
     std::fs::create_dir_all(out)
         .map_err(|e| refused(format!("cannot create {}: {e}", out.display())))?;
+    let _lock = guard::FolderLock::acquire(out).map_err(locked)?;
     let start = std::time::Instant::now();
     let checks = validate::run(suite, fast, Some(out), &mut |msg| {
         eprintln!("[{:>6.1} s] {msg}", start.elapsed().as_secs_f64())
@@ -221,6 +269,11 @@ pub fn reduce(
     speed_rpm: f64,
     pair: &str,
 ) -> Result<(), Failure> {
+    let out = out
+        .map(guard::check_user_target)
+        .transpose()
+        .map_err(refused)?;
+    let out = out.as_deref();
     let chain = rig::urdf::read(urdf).map_err(refused)?;
     if crate::model::contact::friction_pair(pair).is_none() {
         return Err(refused(format!("--pair {pair}: unknown friction pair (aluminium-aluminium, rubber-aluminium, rubber-rubber)")));
@@ -277,4 +330,35 @@ pub fn bench(
         print!("{}", bench::rom_table(&bench::rom_suite(reps.max(1))));
     }
     Ok(())
+}
+
+/// The output estimate of one run (printed by `check` if `print`): refused
+/// (exit 2) above the limits of [`crate::scenario::budget`] unless
+/// `allow_large`. `held`: whether the run is recorded and whether its
+/// samples are kept for plots.
+fn estimate(
+    sc: &Scenario,
+    frame_rate: f64,
+    held: (bool, bool),
+    allow_large: bool,
+    print: bool,
+) -> Result<(), Failure> {
+    use crate::scenario::budget;
+    let e = budget::estimate(sc, frame_rate, held.0, held.1);
+    if print {
+        println!("estimate: {}", budget::describe(&e));
+    }
+    match budget::check(sc, &e, "the run") {
+        Err(err) if !allow_large => Err(refused(err)),
+        _ => Ok(()),
+    }
+}
+
+/// Another process writes the output folder (exit code 4), or its lock
+/// cannot be made (1).
+fn locked(e: guard::LockError) -> Failure {
+    Failure {
+        code: e.exit_code(),
+        msg: e.to_string(),
+    }
 }

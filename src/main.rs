@@ -1,6 +1,6 @@
 //! The `drillsim` command line: the clap definitions and the dispatch onto
 //! the library. Errors are reported once, in `main`: a refused input exits
-//! with 2, a failure on the way with 1 (the one map: [`Failure::code`]).
+//! with 2, a failure on the way with 1, a locked folder with 4 ([`Failure::code`]).
 
 use clap::{Parser, Subcommand};
 use drillsim::cli::{self, Failure};
@@ -11,11 +11,14 @@ use std::process::ExitCode;
 
 /// Drill-string dynamics: reduced-order models of a lab-scale drill string
 /// whose bottom disc bumps, rolls and sticks against a borehole shell.
+const ALLOW_LARGE: &str = "check, run, sweep: accept a scenario above the output limits (README)";
 #[derive(Parser)]
 #[command(name = "drillsim", version, about, long_about = None)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    #[arg(long, global = true, help = ALLOW_LARGE)]
+    allow_large: bool,
 }
 
 #[derive(Subcommand)]
@@ -181,7 +184,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    match try_main(Cli::parse().command) {
+    match try_main(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
             if !f.msg.is_empty() {
@@ -192,9 +195,9 @@ fn main() -> ExitCode {
     }
 }
 
-fn try_main(command: Command) -> Result<(), Failure> {
-    match command {
-        Command::Check { scenario } => cli::check(&scenario),
+fn try_main(args: Cli) -> Result<(), Failure> {
+    match args.command {
+        Command::Check { scenario } => cli::check(&scenario, args.allow_large),
         Command::Run {
             scenarios,
             out,
@@ -209,6 +212,7 @@ fn try_main(command: Command) -> Result<(), Failure> {
                 frame_rate,
                 json,
                 quiet,
+                allow_large: args.allow_large,
             };
             cli::run(&scenarios, out.as_deref(), rerun.as_ref(), opts)
         }
@@ -218,7 +222,7 @@ fn try_main(command: Command) -> Result<(), Failure> {
             threads,
             shard,
             quiet,
-        } => cli::sweep(&scenario, out, threads, shard.as_deref(), quiet),
+        } => cli::sweep(&scenario, out, threads, shard, quiet, args.allow_large),
         Command::Merge { dirs, out } => cli::merge(&dirs, out),
         Command::Eigen {
             scenario,

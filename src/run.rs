@@ -505,6 +505,9 @@ pub struct RunOptions {
     pub json: bool,
     /// No progress on stderr.
     pub quiet: bool,
+    /// Run above the output limits of [`crate::scenario::budget`] (checked
+    /// by the caller before the runs).
+    pub allow_large: bool,
 }
 
 /// `drillsim run`: runs each scenario into its folder (`dirs`, see

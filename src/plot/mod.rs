@@ -38,10 +38,10 @@ pub fn io_err<E: std::fmt::Display>(e: E) -> std::io::Error {
 /// takes the format from the extension), and its final path; the drawn
 /// figure is put in place with [`crate::sink::atomic::commit`].
 pub fn paths(dir: &Path, name: &str) -> (PathBuf, PathBuf) {
-    (
-        dir.join(format!("{name}.tmp.png")),
-        dir.join(format!("{name}.png")),
-    )
+    let tmp = dir.join(format!("{name}.tmp.png"));
+    // A stale temporary (a link planted there, too) goes, never followed.
+    let _ = crate::sink::guard::clear_stale_tmp(&tmp);
+    (tmp, dir.join(format!("{name}.png")))
 }
 
 /// Colour of a label: the pure phases have fixed colours (centred blue,

@@ -44,6 +44,7 @@
 //!
 //!
 
+pub mod budget;
 pub mod check;
 pub mod contact;
 pub mod drive;

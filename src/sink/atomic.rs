@@ -5,6 +5,7 @@
 //! (the Rerun file sink; the PNG figures, drawn to `NAME.tmp.png` because the
 //! encoder takes the format from the extension, see [`crate::plot::paths`]).
 
+use super::guard;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -17,10 +18,12 @@ pub struct AtomicFile {
 }
 
 impl AtomicFile {
-    /// Opens `target.tmp` for writing.
+    /// Opens `target.tmp` for writing; a target that is not a regular file
+    /// is refused ([`guard::check_target`]).
     pub fn create(target: &Path) -> std::io::Result<Self> {
+        guard::check_target(target)?;
         let tmp = tmp_path(target);
-        let writer = BufWriter::with_capacity(1 << 16, File::create(&tmp)?);
+        let writer = BufWriter::with_capacity(1 << 16, guard::create_tmp(&tmp)?);
         Ok(Self {
             target: target.to_path_buf(),
             tmp,
@@ -36,10 +39,16 @@ impl AtomicFile {
     /// Flushes, syncs and renames into place.
     pub fn commit(&mut self) -> std::io::Result<()> {
         if let Some(mut w) = self.writer.take() {
-            w.flush()?;
-            w.get_ref().sync_all()?;
-            drop(w);
-            commit(&self.tmp, &self.target)?;
+            let done = (|| {
+                w.flush()?;
+                w.get_ref().sync_all()?;
+                drop(w);
+                commit(&self.tmp, &self.target)
+            })();
+            if done.is_err() {
+                let _ = std::fs::remove_file(&self.tmp);
+            }
+            done?;
         }
         Ok(())
     }
@@ -62,12 +71,12 @@ pub fn write_atomic(target: &Path, contents: &[u8]) -> std::io::Result<()> {
 
 /// The temporary path of `target`: `target.tmp` beside it.
 pub fn tmp_path(target: &Path) -> PathBuf {
-    let mut tmp = target.as_os_str().to_owned();
-    tmp.push(".tmp");
-    PathBuf::from(tmp)
+    guard::tmp_of(target)
 }
 
-/// Puts the complete temporary file `tmp` in place as `target`.
+/// Puts the complete temporary file `tmp` in place as `target`, if the
+/// target is (still) absent or a regular file ([`guard::check_target`]).
 pub fn commit(tmp: &Path, target: &Path) -> std::io::Result<()> {
+    guard::check_target(target)?;
     std::fs::rename(tmp, target)
 }

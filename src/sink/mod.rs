@@ -8,6 +8,7 @@
 pub mod atomic;
 pub mod csv;
 pub mod frames;
+pub mod guard;
 pub mod rerun;
 pub mod summary;
 

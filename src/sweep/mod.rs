@@ -21,6 +21,7 @@
 //! quasi-static chain) is computed alone, and the outputs are written in grid
 //! order from the point files.
 
+pub mod budget;
 pub mod figures;
 pub mod grid;
 pub mod limits;
@@ -279,6 +280,23 @@ pub enum SweepError {
     Input(ScenarioError),
     /// Anything else (folder of another sweep, I/O).
     Other(String),
+    /// A file in the folder that must not be replaced (a FIFO, a link, ...).
+    Target(crate::sink::guard::TargetError),
+    /// Another process writes the folder.
+    Locked(crate::sink::guard::LockError),
+}
+
+impl SweepError {
+    /// The command's exit code: 2 refused input or write target, 4 locked
+    /// by another process ([`crate::sink::guard::LOCKED_EXIT_CODE`]), 1 else
+    /// (I/O).
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            SweepError::Input(_) | SweepError::Target(_) => 2,
+            SweepError::Locked(e) => e.exit_code(),
+            SweepError::Other(_) => 1,
+        }
+    }
 }
 
 impl std::fmt::Display for SweepError {
@@ -286,6 +304,8 @@ impl std::fmt::Display for SweepError {
         match self {
             SweepError::Input(e) => write!(f, "{e}"),
             SweepError::Other(e) => write!(f, "{e}"),
+            SweepError::Target(e) => write!(f, "{e}"),
+            SweepError::Locked(e) => write!(f, "{e}"),
         }
     }
 }
@@ -341,6 +361,14 @@ fn write_point(dir: &Path, r: &PointResult) -> std::io::Result<()> {
     write_atomic(&point_path(dir, r.index), &json)
 }
 
+/// Checks the files a sweep writes in `dir` and locks it (see
+/// [`crate::sink::guard`]).
+fn take_folder(dir: &Path) -> Result<crate::sink::guard::FolderLock, SweepError> {
+    use crate::sink::guard;
+    guard::check_folder(dir, &guard::SWEEP_FILES).map_err(SweepError::Target)?;
+    guard::FolderLock::acquire(dir).map_err(SweepError::Locked)
+}
+
 fn prepare(dir: &Path, base: &Scenario, grid: &Grid) -> Result<(), SweepError> {
     std::fs::create_dir_all(dir.join("points"))?;
     let m = Manifest {
@@ -370,10 +398,27 @@ fn prepare(dir: &Path, base: &Scenario, grid: &Grid) -> Result<(), SweepError> {
 }
 
 /// Runs (the shard of) a sweep into `opts.out`, resuming what is there; writes
-/// the outputs when the folder then holds every point.
+/// the outputs when the folder then holds every point. A grid above the
+/// limits of [`budget`] is refused.
 pub fn sweep(base: &Scenario, opts: &Options) -> Result<SweepReport, SweepError> {
+    sweep_large(base, opts, false)
+}
+
+/// [`sweep`], above the limits of [`budget`] too if `allow_large`
+/// (`--allow-large`).
+pub fn sweep_large(
+    base: &Scenario,
+    opts: &Options,
+    allow_large: bool,
+) -> Result<SweepReport, SweepError> {
     let start = std::time::Instant::now();
     let grid = grid::expand(base).map_err(SweepError::Input)?;
+    if !allow_large {
+        if let Some(g) = budget::estimate_grid(&grid) {
+            budget::check_grid(base, &grid, &g).map_err(SweepError::Input)?;
+        }
+    }
+    let _lock = take_folder(&opts.out)?;
     prepare(&opts.out, base, &grid)?;
     let chains: Vec<&[Point]> = grid
         .points
@@ -494,6 +539,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(SweepReport, Vec<usize>), 
         .unwrap_or_else(|| "scenario".into());
     let base = crate::run::load_text(&m.text, &m.source, &stem).map_err(SweepError::Input)?;
     let grid = grid::expand(&base).map_err(SweepError::Input)?;
+    let _lock = take_folder(out)?;
     prepare(out, &base, &grid)?;
     for p in &grid.points {
         if read_point(out, p).is_some() {

@@ -87,6 +87,8 @@ impl Recording {
             |path: &Path| -> Result<(RecordingStream, Option<(PathBuf, PathBuf)>), RecordingError> {
                 check_file(path)?;
                 let tmp = crate::sink::atomic::tmp_path(path);
+                crate::sink::guard::clear_stale_tmp(&tmp)
+                    .map_err(|e| rerr(path.display().to_string(), &e))?;
                 let s = builder()
                     .save(&tmp)
                     .map_err(|e| rerr(path.display().to_string(), &e))?;

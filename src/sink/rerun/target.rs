@@ -155,10 +155,11 @@ pub fn check_file(path: &Path) -> Result<(), RecordingError> {
     if path.is_dir() {
         return Err(err("that is a folder, not a file name".into()));
     }
+    crate::sink::guard::check_target(path).map_err(|e| err(e.why))?;
     let mut probe = path.as_os_str().to_owned();
     probe.push(".probe");
     let probe = PathBuf::from(probe);
-    match std::fs::File::create(&probe) {
+    match crate::sink::guard::create_tmp(&probe) {
         Ok(_) => {
             let _ = std::fs::remove_file(&probe);
             Ok(())
@@ -237,7 +238,15 @@ pub fn plan(
             } else {
                 dirs[0].join(DEFAULT_FILE)
             };
+            // A file named on the command line may be a link to a regular
+            // file: that file is written (see crate::sink::guard).
             t.destination(&fallback, None)
+                .map(|d| match d {
+                    Destination::File(f) if t != &RerunTarget::Save(None) => {
+                        Destination::File(crate::sink::guard::explicit(&f))
+                    }
+                    d => d,
+                })
                 .map(|destination| Plan {
                     runs: (0..dirs.len()).collect(),
                     destination,
