@@ -20,7 +20,8 @@ use std::path::{Path, PathBuf};
 /// - `record`: the sample stream, its sinks' interface, run statistics;
 /// - `analysis`, `rig`: pure functions of records; the rig's description;
 /// - `rom`, `multibody`: the two engines;
-/// - `sink`: CSV, summary, frames, Rerun;
+/// - `sink`: CSV, summary, frames, Rerun; `progress`: the progress line
+///   (a sink);
 /// - `scenario`: parsing (only) of scenario files;
 /// - `plot`, `reduce`, `eigen`: built from records and scenarios, and the
 ///   ROM identification on the multibody;
@@ -33,7 +34,7 @@ pub const LAYERS: [&[&str]; 11] = [
     &["record"],
     &["analysis", "rig"],
     &["rom", "multibody"],
-    &["sink"],
+    &["sink", "progress"],
     &["scenario"],
     &["plot", "reduce", "eigen"],
     &["run"],
