@@ -189,10 +189,13 @@ fn axis_values(
                             format!("empty range: a step of {step} never goes from {from} to {to}"),
                         ));
                     }
-                    let n = ((to - from) / step + 1e-9).floor() as usize + 1;
-                    if n > 1_000_000 {
+                    // Counted in f64: a range of more values than usize holds
+                    // must not wrap around to an empty axis.
+                    let nf = ((to - from) / step + 1e-9).floor() + 1.0;
+                    if nf > 1e6 {
                         return Err(c.err(&format!("{key}.step"), step, "more than 10^6 values"));
                     }
+                    let n = nf as usize;
                     Ok((0..n)
                         .map(|i| AxisValue::Number(from + i as f64 * step))
                         .collect())

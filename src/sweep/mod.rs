@@ -335,8 +335,13 @@ fn point_path(dir: &Path, index: usize) -> PathBuf {
 
 /// Reads a point file; `None` if absent, unreadable, or not this point's.
 pub fn read_point(dir: &Path, p: &Point) -> Option<PointResult> {
-    let bytes = std::fs::read(point_path(dir, p.index)).ok()?;
-    let r: PointResult = serde_json::from_slice(&bytes).ok()?;
+    point_from_bytes(&std::fs::read(point_path(dir, p.index)).ok()?, p)
+}
+
+/// A point file's bytes as the result of point `p`; `None` if they do not
+/// parse or are not this point's (the reader of sweeps, resumes and merges).
+pub fn point_from_bytes(bytes: &[u8], p: &Point) -> Option<PointResult> {
+    let r: PointResult = serde_json::from_slice(bytes).ok()?;
     (r.index == p.index
         && r.scenario_hash == p.scenario.hash()
         && same_values(&r.values, &p.values))
