@@ -10,6 +10,7 @@ mod exact3_grid;
 mod fuzz_inputs;
 mod layers;
 mod physics;
+mod probe;
 mod rapier_rig;
 mod rapier_speed;
 mod rerun_client;
