@@ -64,7 +64,7 @@ pub fn energy_drift(
 ) -> (Option<f64>, Option<String>) {
     match not_conserved {
         Some(why) => (None, Some(format!("energy is not conserved: {why}"))),
-        None if !(scale >= ENERGY_FLOOR) => (
+        None if scale.is_nan() || scale < ENERGY_FLOOR => (
             None,
             Some(format!(
                 "the energy stays below {ENERGY_FLOOR:e} J: no scale"
