@@ -21,8 +21,10 @@
 //! quasi-static chain) is computed alone, and the outputs are written in grid
 //! order from the point files.
 
+pub mod budget;
 pub mod figures;
 pub mod grid;
+pub mod limits;
 pub mod outputs;
 
 use crate::analysis::{self, poincare::Dot, Metrics, RigInfo};
@@ -245,6 +247,9 @@ pub struct SweepReport {
     pub wall_time: f64,
     /// Whether all points are present and the outputs were written.
     pub complete: bool,
+    /// What the user should know (an empty shard).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
 }
 
 impl SweepReport {
@@ -275,6 +280,23 @@ pub enum SweepError {
     Input(ScenarioError),
     /// Anything else (folder of another sweep, I/O).
     Other(String),
+    /// A file in the folder that must not be replaced (a FIFO, a link, ...).
+    Target(crate::sink::guard::TargetError),
+    /// Another process writes the folder.
+    Locked(crate::sink::guard::LockError),
+}
+
+impl SweepError {
+    /// The command's exit code: 2 refused input or write target, 4 locked
+    /// by another process ([`crate::sink::guard::LOCKED_EXIT_CODE`]), 1 else
+    /// (I/O).
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            SweepError::Input(_) | SweepError::Target(_) => 2,
+            SweepError::Locked(e) => e.exit_code(),
+            SweepError::Other(_) => 1,
+        }
+    }
 }
 
 impl std::fmt::Display for SweepError {
@@ -282,6 +304,8 @@ impl std::fmt::Display for SweepError {
         match self {
             SweepError::Input(e) => write!(f, "{e}"),
             SweepError::Other(e) => write!(f, "{e}"),
+            SweepError::Target(e) => write!(f, "{e}"),
+            SweepError::Locked(e) => write!(f, "{e}"),
         }
     }
 }
@@ -316,8 +340,13 @@ fn point_path(dir: &Path, index: usize) -> PathBuf {
 
 /// Reads a point file; `None` if absent, unreadable, or not this point's.
 pub fn read_point(dir: &Path, p: &Point) -> Option<PointResult> {
-    let bytes = std::fs::read(point_path(dir, p.index)).ok()?;
-    let r: PointResult = serde_json::from_slice(&bytes).ok()?;
+    point_from_bytes(&std::fs::read(point_path(dir, p.index)).ok()?, p)
+}
+
+/// A point file's bytes as the result of point `p`; `None` if they do not
+/// parse or are not this point's (the reader of sweeps, resumes and merges).
+pub fn point_from_bytes(bytes: &[u8], p: &Point) -> Option<PointResult> {
+    let r: PointResult = serde_json::from_slice(bytes).ok()?;
     (r.index == p.index
         && r.scenario_hash == p.scenario.hash()
         && same_values(&r.values, &p.values))
@@ -340,6 +369,14 @@ fn same_values(a: &[AxisValue], b: &[AxisValue]) -> bool {
 fn write_point(dir: &Path, r: &PointResult) -> std::io::Result<()> {
     let json = serde_json::to_vec(r).map_err(std::io::Error::other)?;
     write_atomic(&point_path(dir, r.index), &json)
+}
+
+/// Checks the files a sweep writes in `dir` and locks it (see
+/// [`crate::sink::guard`]).
+fn take_folder(dir: &Path) -> Result<crate::sink::guard::FolderLock, SweepError> {
+    use crate::sink::guard;
+    guard::check_folder(dir, &guard::SWEEP_FILES).map_err(SweepError::Target)?;
+    guard::FolderLock::acquire(dir).map_err(SweepError::Locked)
 }
 
 fn prepare(
@@ -377,10 +414,27 @@ fn prepare(
 }
 
 /// Runs (the shard of) a sweep into `opts.out`, resuming what is there; writes
-/// the outputs when the folder then holds every point.
+/// the outputs when the folder then holds every point. A grid above the
+/// limits of [`budget`] is refused.
 pub fn sweep(base: &Scenario, opts: &Options) -> Result<SweepReport, SweepError> {
+    sweep_large(base, opts, false)
+}
+
+/// [`sweep`], above the limits of [`budget`] too if `allow_large`
+/// (`--allow-large`).
+pub fn sweep_large(
+    base: &Scenario,
+    opts: &Options,
+    allow_large: bool,
+) -> Result<SweepReport, SweepError> {
     let start = std::time::Instant::now();
     let grid = grid::expand(base).map_err(SweepError::Input)?;
+    if !allow_large {
+        if let Some(g) = budget::estimate_grid(&grid) {
+            budget::check_grid(base, &grid, &g).map_err(SweepError::Input)?;
+        }
+    }
+    let _lock = take_folder(&opts.out)?;
     let shards = (opts.shard.count > 1).then_some(opts.shard.count);
     prepare(&opts.out, base, &grid, shards)?;
     let chains: Vec<&[Point]> = grid
@@ -392,7 +446,7 @@ pub fn sweep(base: &Scenario, opts: &Options) -> Result<SweepReport, SweepError>
     let bar = crate::progress::Progress::new(opts.progress, &base.name, mine as f64, "runs");
     let done = std::sync::atomic::AtomicUsize::new(0);
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.threads)
+        .num_threads(opts.threads.min(limits::max_threads()))
         .build()
         .map_err(|e| SweepError::Other(format!("thread pool: {e}")))?;
     let quasi = grid.spec.mode == SweepMode::QuasiStatic;
@@ -437,6 +491,11 @@ pub fn sweep(base: &Scenario, opts: &Options) -> Result<SweepReport, SweepError>
         skipped += s;
     }
     let mut report = finish(dir, base, &grid)?;
+    report.warnings.extend(limits::empty_shard(
+        opts.shard,
+        grid.chains(),
+        grid.points.len(),
+    ));
     report.ran = ran;
     report.skipped = skipped;
     report.wall_time = start.elapsed().as_secs_f64();
@@ -461,6 +520,7 @@ fn finish(dir: &Path, base: &Scenario, grid: &Grid) -> Result<SweepReport, Sweep
         failed: count(Status::Failed),
         wall_time: 0.0,
         complete,
+        warnings: Vec::new(),
     })
 }
 
@@ -509,6 +569,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(SweepReport, Missing), Swe
         .unwrap_or_else(|| "scenario".into());
     let base = crate::run::load_text(&m.text, &m.source, &stem).map_err(SweepError::Input)?;
     let grid = grid::expand(&base).map_err(SweepError::Input)?;
+    let _lock = take_folder(out)?;
     prepare(out, &base, &grid, None)?;
     for p in &grid.points {
         if read_point(out, p).is_some() {
