@@ -7,12 +7,12 @@
 
 use super::framing::{self, Eye};
 use crate::record::RigGeometry;
-use rerun::blueprint::components::PanelState;
-use rerun::blueprint::{
+use re_sdk::blueprint::components::PanelState;
+use re_sdk::blueprint::{
     Blueprint, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel, Spatial2DView,
     Spatial3DView, StateTimelineView, Tabs, TextDocumentView, TimePanel, TimeSeriesView, Vertical,
 };
-use rerun::EntityPath;
+use re_sdk::EntityPath;
 
 /// Width of a run's whole-rig view relative to its column of close-up and orbit.
 pub const RIG_SHARE: f32 = 0.8;

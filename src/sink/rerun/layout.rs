@@ -14,11 +14,11 @@
 use super::blueprint::blueprint;
 use super::framing::Eye;
 use crate::record::RigGeometry;
-use rerun::blueprint::{Blueprint, BlueprintActivation};
-use rerun::external::re_log_types::{BlueprintActivationCommand, LogMsg};
-use rerun::external::re_sdk_types::blueprint::archetypes::EyeControls3D;
-use rerun::external::re_sdk_types::blueprint::components::Eye3DKind;
-use rerun::{EntityPath, RecordingStream, RecordingStreamBuilder};
+use re_sdk::blueprint::{Blueprint, BlueprintActivation};
+use re_sdk::external::re_log_types::{BlueprintActivationCommand, LogMsg};
+use re_sdk::{EntityPath, RecordingStream, RecordingStreamBuilder};
+use re_sdk_types::blueprint::archetypes::EyeControls3D;
+use re_sdk_types::blueprint::components::Eye3DKind;
 
 /// The layout of one recording, sent when every run's shapes are known.
 pub(super) struct Layout {

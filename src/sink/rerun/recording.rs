@@ -6,7 +6,7 @@ use super::layout::Layout;
 use super::sink::{io_err, RerunSink};
 use super::target::{check_file, viewer_hint, viewer_listens, Destination, RecordingError};
 use crate::record::RunInfo;
-use rerun::{RecordingStream, RecordingStreamBuilder};
+use re_sdk::{RecordingStream, RecordingStreamBuilder};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -117,7 +117,7 @@ impl Recording {
                 }
             },
             Destination::Spawn => {
-                let opts = rerun::SpawnOptions {
+                let opts = re_sdk::SpawnOptions {
                     wait_for_bind: true,
                     ..Default::default()
                 };

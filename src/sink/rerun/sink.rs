@@ -31,11 +31,14 @@ use crate::model::contact::ContactState;
 use crate::record::RunInfo;
 use crate::record::{Outcome, RigFrame, RigGeometry, Sample, Sink};
 use crate::rig::view::rom_frame;
-use rerun::{
-    Arrows3D, Color, Cylinders3D, Ellipsoids3D, FillMode, LineStrips2D, Points2D, Points3D,
-    Quaternion, RecordingStream, Scalars, SeriesLines, StateChange, TextDocument, TimeColumn,
-    Transform3D, ViewCoordinates,
+use re_sdk::log::TimeColumn;
+use re_sdk::RecordingStream;
+use re_sdk_types::archetypes::{
+    Arrows3D, Cylinders3D, Ellipsoids3D, LineStrips2D, Points2D, Points3D, Scalars, SeriesLines,
+    StateChange, TextDocument, Transform3D, ViewCoordinates,
 };
+use re_sdk_types::components::{Color, FillMode};
+use re_sdk_types::datatypes::Quaternion;
 use std::sync::{Arc, Mutex};
 
 /// Samples buffered per `send_columns` call.
