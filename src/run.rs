@@ -49,9 +49,20 @@ pub struct RunReport {
 /// names that file and it is not on disk (an installed binary).
 pub const LAB_RIG_URDF: &str = include_str!("../models/lab-rig.urdf");
 
+/// The embedded calibrated lab rig (`models/lab-rig-calibrated.urdf`, the
+/// rig of the default and the experiment scenarios), likewise.
+pub const LAB_RIG_CALIBRATED_URDF: &str = include_str!("../models/lab-rig-calibrated.urdf");
+
+/// The URDF files built in, by the path scenarios name them with.
+const EMBEDDED_URDF: [(&str, &str); 2] = [
+    ("models/lab-rig.urdf", LAB_RIG_URDF),
+    ("models/lab-rig-calibrated.urdf", LAB_RIG_CALIBRATED_URDF),
+];
+
 /// Reads the URDF a scenario names: the path as given (relative to the
-/// current folder), else beside the scenario; `models/lab-rig.urdf` is also
-/// built in. Returns where it came from and the chain.
+/// current folder), else beside the scenario; `models/lab-rig.urdf` and
+/// `models/lab-rig-calibrated.urdf` are also built in. Returns where it came
+/// from and the chain.
 fn read_urdf(parsed: &Parsed, u: &str) -> Result<(String, Chain), ScenarioError> {
     let refused = |e: crate::rig::urdf::UrdfError| {
         parsed.error("rig.urdf", format!("\"{u}\""), format!("refused: {e}"))
@@ -63,17 +74,17 @@ fn read_urdf(parsed: &Parsed, u: &str) -> Result<(String, Chain), ScenarioError>
     } else {
         match beside {
             Some(b) if b.exists() => b,
-            _ if u == "models/lab-rig.urdf" => {
-                let name = "<embedded models/lab-rig.urdf>";
-                let chain = crate::rig::urdf::read_str(LAB_RIG_URDF, name).map_err(refused)?;
-                return Ok((name.into(), chain));
-            }
             _ => {
+                if let Some((path, text)) = EMBEDDED_URDF.iter().find(|(path, _)| *path == u) {
+                    let name = format!("<embedded {path}>");
+                    let chain = crate::rig::urdf::read_str(text, &name).map_err(refused)?;
+                    return Ok((name, chain));
+                }
                 return Err(parsed.error(
                     "rig.urdf",
                     format!("\"{u}\""),
                     "no such file (looked in the current folder and beside the scenario)",
-                ))
+                ));
             }
         }
     };

@@ -36,7 +36,7 @@
 //! rerun = "save"               # record by default: off | save | save=FILE | spawn | connect | connect=URL
 //! frame_rate = 60.0            # 3-D frames per simulated second in a recording
 //! [sweep]                      # optional: a grid for `drillsim sweep` (see below)
-//! mode = "independent"         # or "quasi-static"
+//! mode = "independent"         # or "quasi-static" (run-up + run-down), "run-up"
 //! drive.speed_rpm = { from = 10.0, to = 200.0, step = 5.0 }   # or count = 39, or a list
 //! rig.m_b = [0.01, 0.03, 0.08] # any scenario key by its dotted path
 //! contact.mu = [0.1, 0.3, 0.7] # switch law: mu_s = mu_k = mu

@@ -27,6 +27,18 @@ pub enum SweepMode {
     /// Run-up then run-down in drive speed, each run starting from the final
     /// state of the previous one (hysteresis shows).
     QuasiStatic,
+    /// The run-up alone, each run starting from the final state of the
+    /// previous one: the experiment's protocol (Sec. 2.3.1 raised the motor
+    /// voltage step by step), at half the cost of the run-up and run-down.
+    RunUp,
+}
+
+impl SweepMode {
+    /// Whether each speed starts from the previous one's final state (a
+    /// chain over the speed axis).
+    pub fn is_chained(self) -> bool {
+        matches!(self, SweepMode::QuasiStatic | SweepMode::RunUp)
+    }
 }
 
 /// One value of a sweep axis.
@@ -66,30 +78,50 @@ pub struct SweepSpec {
     pub mode: SweepMode,
     /// The axes; the grid is their Cartesian product, the last varying fastest.
     pub axes: Vec<Axis>,
+    /// The axes that perturb a run rather than change the rig (`ensemble =
+    /// ["initial.phi", "rapier.dt"]`): the runs that differ only in them
+    /// are one ensemble, and `shares.csv` gives the share of each phase in
+    /// it (a verdict near a band edge is a statement about an ensemble).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub ensemble: Vec<String>,
 }
 
 /// The sweep key of the drive speed.
 pub const SPEED_KEY: &str = "drive.speed_rpm";
 
 /// The scenario tables whose keys a sweep may vary.
-pub const SWEEP_TABLES: [&str; 6] = ["rig", "contact", "drive", "initial", "integrator", "output"];
+pub const SWEEP_TABLES: [&str; 7] = [
+    "rig",
+    "contact",
+    "drive",
+    "initial",
+    "integrator",
+    "rapier",
+    "output",
+];
 
 /// Checks the shape of the `[sweep]` table (every grid point is checked as a
 /// whole scenario by [`crate::sweep::grid`]).
 pub(super) fn parse(c: &Checker<'_>, t: &toml::Table) -> Result<SweepSpec, ScenarioError> {
     let mut mode = SweepMode::Independent;
     let mut axes = Vec::new();
+    let mut ensemble = Vec::new();
     for (k, v) in t {
         let key = format!("sweep.{k}");
+        if k == "ensemble" {
+            ensemble = ensemble_keys(c, v)?;
+            continue;
+        }
         if k == "mode" {
             mode = match v.as_str() {
                 Some("independent") => SweepMode::Independent,
                 Some("quasi-static") => SweepMode::QuasiStatic,
+                Some("run-up") => SweepMode::RunUp,
                 _ => {
                     return Err(c.err(
                         &key,
                         v,
-                        "unknown sweep mode; known: independent, quasi-static",
+                        "unknown sweep mode; known: independent, quasi-static, run-up",
                     ))
                 }
             };
@@ -120,14 +152,49 @@ pub(super) fn parse(c: &Checker<'_>, t: &toml::Table) -> Result<SweepSpec, Scena
     }
     // The speed axis varies fastest (it is the chain of a quasi-static sweep).
     axes.sort_by_key(|a| a.key == SPEED_KEY);
-    if mode == SweepMode::QuasiStatic && !axes.iter().any(|a| a.key == SPEED_KEY) {
+    if mode.is_chained() && !axes.iter().any(|a| a.key == SPEED_KEY) {
+        let name = if mode == SweepMode::RunUp {
+            "run-up"
+        } else {
+            "quasi-static"
+        };
         return Err(c.err(
             "sweep.mode",
-            "\"quasi-static\"",
-            format!("a quasi-static sweep needs a `{SPEED_KEY}` axis"),
+            format!("\"{name}\""),
+            format!("a {name} sweep needs a `{SPEED_KEY}` axis"),
         ));
     }
-    Ok(SweepSpec { mode, axes })
+    for k in &ensemble {
+        if k == SPEED_KEY || !axes.iter().any(|a| &a.key == k) {
+            return Err(c.err(
+                "sweep.ensemble",
+                format!("\"{k}\""),
+                "an ensemble key must be one of this sweep's axes other than the drive speed",
+            ));
+        }
+    }
+    Ok(SweepSpec {
+        mode,
+        axes,
+        ensemble,
+    })
+}
+
+/// The `ensemble` list: axis keys, each named once.
+fn ensemble_keys(c: &Checker<'_>, v: &toml::Value) -> Result<Vec<String>, ScenarioError> {
+    let rule = "must be a list of axis keys, e.g. [\"initial.phi\", \"rapier.dt\"]";
+    let list = v
+        .as_array()
+        .ok_or_else(|| c.err("sweep.ensemble", v, rule))?;
+    let mut keys: Vec<String> = Vec::new();
+    for x in list {
+        let k = x.as_str().ok_or_else(|| c.err("sweep.ensemble", x, rule))?;
+        if keys.iter().any(|have| have == k) {
+            return Err(c.err("sweep.ensemble", x, "names an axis twice"));
+        }
+        keys.push(k.to_string());
+    }
+    Ok(keys)
 }
 
 fn axis_values(

@@ -6,6 +6,15 @@ use crate::record::{Outcome, Sample, Sink};
 use std::io::Write;
 use std::path::Path;
 
+/// Quotes a CSV field if it needs it (a comma, a quote or a line break).
+pub fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
 /// Streams samples to a CSV file (committed on `finish`, also after a divergence).
 pub struct CsvSink {
     file: AtomicFile,

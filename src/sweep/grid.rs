@@ -196,7 +196,7 @@ pub const MAX_POINTS: usize = 1_000_000;
 pub struct Points<'a> {
     /// The spec.
     pub spec: SweepSpec,
-    /// Number of points (a quasi-static chain of n speeds has 2n - 1).
+    /// Number of points (a quasi-static chain of n speeds has 2n - 1, a run-up n).
     pub total: usize,
     iter: Box<dyn Iterator<Item = Result<Point, ScenarioError>> + 'a>,
 }
@@ -234,17 +234,23 @@ pub fn points(base: &Scenario) -> Result<Points<'_>, ScenarioError> {
     // (flat index of the combination, branch, chain), in run order.
     let (count, order): (usize, Order) = match spec.mode {
         SweepMode::Independent => (total, Box::new((0..total).map(|i| (i, Branch::None, i)))),
-        SweepMode::QuasiStatic => {
+        SweepMode::QuasiStatic | SweepMode::RunUp => {
             // The speed axis is last (the spec puts it there).
             let ns = *dims.last().expect("a speed axis");
             let chains = total.checked_div(ns).unwrap_or(0);
-            let count = chains * (2 * ns).saturating_sub(1);
+            // The run-down repeats every speed but the top one.
+            let down = if spec.mode == SweepMode::RunUp {
+                0
+            } else {
+                ns.saturating_sub(1)
+            };
+            let count = chains * (ns + down);
             (
                 count,
                 Box::new((0..chains).flat_map(move |c| {
                     (0..ns)
                         .map(|k| (k, Branch::Up))
-                        .chain((0..ns.saturating_sub(1)).rev().map(|k| (k, Branch::Down)))
+                        .chain((0..down).rev().map(|k| (k, Branch::Down)))
                         .map(move |(k, b)| (c * ns + k, b, c))
                 })),
             )

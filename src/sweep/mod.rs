@@ -30,11 +30,12 @@ pub mod grid;
 pub mod limits;
 pub mod outputs;
 pub mod phase_map;
+pub mod shares;
 
 use crate::analysis::{self, poincare::Dot, Metrics, RigInfo};
 use crate::record::{Memory, Outcome, Sample};
 use crate::rom::PolarState;
-use crate::scenario::{AxisValue, Scenario, SweepMode};
+use crate::scenario::{AxisValue, Scenario};
 use crate::sink::write_atomic;
 pub use error::SweepError;
 use grid::{Branch, Grid, Point, Shard};
@@ -471,7 +472,7 @@ pub fn sweep_large(
                 "cannot start the thread pool: {e}"
             )))
         })?;
-    let quasi = grid.spec.mode == SweepMode::QuasiStatic;
+    let quasi = grid.spec.mode.is_chained();
     let dir = &opts.out;
     let counts: Vec<std::io::Result<(usize, usize)>> = pool.install(|| {
         chains

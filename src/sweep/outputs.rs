@@ -8,6 +8,8 @@
 //!   Eq. 2.1, to compare with `normal_peak_hz`), `steps, diverged_at, error`;
 //! - `poincare.csv`: `index, branch`, the axis values, `t, rho`: the
 //!   once-per-revolution dots of every completed run;
+//! - `shares.csv` (a sweep with `ensemble` axes): each phase's share of every
+//!   ensemble (see [`crate::sweep::shares`]);
 //! - `sweep.json`: counts (completed, diverged, failed), labels, the axes, the
 //!   clearance, total integrator steps and run wall time;
 //! - `characteristic.png`, `extremes.png`, `phase-map.png` (see [`crate::sweep::figures`]).
@@ -15,19 +17,11 @@
 use super::grid::Grid;
 use super::{PointResult, Status};
 use crate::scenario::Scenario;
+use crate::sink::csv::csv_field;
 use crate::sink::write_atomic;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
-
-/// Quotes a CSV field if it needs it.
-pub fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
 
 fn opt(x: Option<f64>) -> String {
     x.map(|v| v.to_string()).unwrap_or_default()
@@ -154,6 +148,9 @@ pub fn write(
         &dir.join("poincare.csv"),
         poincare_csv(grid, results).as_bytes(),
     )?;
+    if let Some(text) = super::shares::shares_csv(grid, results) {
+        write_atomic(&dir.join("shares.csv"), text.as_bytes())?;
+    }
     let count = |s: Status| results.iter().filter(|r| r.status == s).count();
     let mut labels = BTreeMap::new();
     for m in results.iter().filter_map(|r| r.metrics.as_ref()) {

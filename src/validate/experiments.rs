@@ -1,123 +1,325 @@
-//! The rig against the experiments of Ch. 2 and Fig. 4.1: the shipped
-//! `scenarios/exp-*.toml` (run up to speed in 8 s and held, 20 s), judged by
-//! what the text reports at each speed.
+//! The calibrated rig against the experiments of Ch. 2 and Ch. 4, run as the
+//! experiment was run: one run-up chain per friction pair and imbalance at
+//! the experiment's own speeds (Sec. 2.3.1's voltage table), each speed
+//! starting from the previous one's whole multibody state, and each
+//! observation judged at its speed by what the text reports there.
+//!
+//! One chain per case (start at rest, dt = 2e-4, 20 s per speed, statistics
+//! after 8 s): a verdict near a band edge is an ensemble's share, which
+//! `scenarios/sweep-predict-*.toml` and `docs/experiment.md` give; here a
+//! check reports whether one chain shows what the experiment showed, and the
+//! observations the calibrated rig does not reproduce are expected failures
+//! with the physics they point at.
 
 use super::{Check, Tolerance};
-use crate::sink::summary::{Statistics, SummaryAccumulator};
-use std::path::Path;
+use crate::analysis::Metrics;
+use std::fmt::Write as _;
 
 const SUITE: &str = "experiments";
 
-/// Runs a shipped scenario and returns its statistics after the transient.
-fn stats(file: &str) -> Option<Statistics> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenarios")
-        .join(file);
-    let sc = crate::run::load(&path).ok()?;
-    let mut acc = SummaryAccumulator::new(sc.transient);
-    crate::run::run_into(&sc, &mut acc).ok()?;
-    acc.statistics()
-}
+/// The drive speeds of the experiment's voltage steps (Sec. 2.3.1) \[rpm\].
+pub const EXPERIMENT_SPEEDS: [f64; 16] = [
+    10.2, 18.82, 28.27, 37.5, 46.57, 55.35, 64.82, 73.75, 81.63, 92.55, 102.33, 111.71, 120.73,
+    130.02, 139.27, 148.22,
+];
 
-/// What the experiment showed at one scenario.
+/// Seconds per speed, and the transient before the statistics.
+const DWELL: f64 = 20.0;
+const TRANSIENT: f64 = 8.0;
+
+/// What the experiment showed at one speed.
+#[derive(Clone, Copy)]
 enum Expect {
     /// No contact.
     Centred,
-    /// Some contact.
+    /// Some contact (bumping or whirl along the shell).
     Contact,
+    /// Contact with the orbit in the drive's direction.
+    ForwardWhirl,
     /// Contact with the orbit against the drive.
     BackwardWhirl,
 }
 
-/// The experiment checks (none in the fast subset: each is a 20 s rig run).
+/// One observation: the speed of the chain it is read at, what was seen,
+/// where it is reported, and why the calibrated rig is known not to show it
+/// (if it is).
+struct Observation {
+    rpm: f64,
+    expect: Expect,
+    source: &'static str,
+    known_miss: Option<&'static str>,
+}
+
+/// One run-up chain: friction pair, imbalance \[kg\], its observations (the
+/// chain runs up to the highest of their speeds).
+struct Case {
+    pair: &'static str,
+    m_b: f64,
+    observations: Vec<Observation>,
+}
+
+const NO_FORWARD: &str = "the calibrated rig whirls backward where the experiment whirled forward (docs/experiment.md): its contact is elastic and undamped outside the rod (restitution and stationary damping both assumed, not identified), the physics issue 16 names for the forward rub";
+const NO_RETURN: &str = "the calibrated rig, once rolling backward, keeps rolling above the band where the experiment came back to the centre (docs/experiment.md): rolling dissipates nothing in this rig, and the drive feeds the friction";
+
+/// An imbalance in grams, as text (`28`, `61.7`).
+fn grams(m_b: f64) -> f64 {
+    (m_b * 1e4).round() / 10.0
+}
+
+fn obs(rpm: f64, expect: Expect, source: &'static str) -> Observation {
+    Observation {
+        rpm,
+        expect,
+        source,
+        known_miss: None,
+    }
+}
+
+fn cases() -> Vec<Case> {
+    use Expect::*;
+    let miss = |mut o: Observation, why: &'static str| {
+        o.known_miss = Some(why);
+        o
+    };
+    vec![
+        Case {
+            pair: "rubber-aluminium",
+            m_b: 0.028,
+            observations: vec![
+                obs(37.5, Centred, "Fig. 2.8a: rotation about the centre at 37.5 rpm (28 g, rubber-Al)"),
+                obs(46.57, Centred, "Sec. 2.3.1 (training): no contact at 46.57 rpm on the 28 g run-up"),
+                obs(55.35, Contact, "Fig. 2.8b (training): contact from about 55 rpm"),
+                miss(obs(73.75, ForwardWhirl, "Fig. 2.8c: forward whirl along the shell at 73.8 rpm"), NO_FORWARD),
+                obs(81.63, BackwardWhirl, "Fig. 2.8d: bumping, then backward whirl at 81.6 rpm"),
+                miss(obs(92.55, Centred, "Fig. 2.8e: back around the centre at 92.5 rpm"), NO_RETURN),
+                miss(obs(148.22, Centred, "Fig. 2.8f: rotation about the centre at 148.2 rpm"), NO_RETURN),
+            ],
+        },
+        Case {
+            pair: "aluminium-aluminium",
+            m_b: 0.028,
+            observations: vec![
+                obs(37.5, Centred, "Fig. 2.9 (training): no contact at 37.5 rpm (Al-Al)"),
+                miss(obs(81.63, ForwardWhirl, "Fig. 2.10: bumping, then forward whirl near the shell at 83.1 rpm (Al-Al; the chain's 81.63 rpm)"), NO_FORWARD),
+            ],
+        },
+        Case {
+            pair: "rubber-rubber",
+            m_b: 0.028,
+            observations: vec![obs(
+                55.35,
+                BackwardWhirl,
+                "Figs. 2.13-2.14: backward whirl at 55.6 rpm (rubber-rubber; the chain's 55.35 rpm)",
+            )],
+        },
+        Case {
+            pair: "rubber-aluminium",
+            m_b: 0.0617,
+            observations: vec![
+                obs(28.27, Centred, "Fig. 4.1b: rotation about the centre at 28.3 rpm (61.7 g)"),
+                obs(73.75, Contact, "Fig. 4.1c: forward whirl at 74 rpm (61.7 g)"),
+                obs(92.55, Contact, "Fig. 4.1d: bumping at 92.5 rpm (61.7 g keeps contact beyond 82 rpm)"),
+                obs(130.02, Contact, "Fig. 4.1e / 4.3b: 61.7 g keeps contact up to about 130 rpm"),
+            ],
+        },
+    ]
+}
+
+/// The scenario text of a case's chain: the calibrated rig, run up from
+/// rest to `top` rpm at the experiment's speeds.
+fn chain_text(case: &Case, top: f64) -> String {
+    let speeds: Vec<String> = EXPERIMENT_SPEEDS
+        .iter()
+        .filter(|&&s| s <= top)
+        .map(|s| s.to_string())
+        .collect();
+    format!(
+        r#"schema = 1
+name = "validate-{pair}-{m_b}"
+model = "rapier"
+duration = {DWELL:?}
+[rig]
+urdf = "{root}/models/lab-rig-calibrated.urdf"
+m_b = {m_b:?}
+[contact]
+law = "switch"
+pair = "{pair}"
+[drive]
+speed_rpm = 10.2
+[rapier]
+dt = 2e-4
+[output]
+sample_rate = 200.0
+transient = {TRANSIENT:?}
+[sweep]
+mode = "run-up"
+drive.speed_rpm = [{speeds}]
+"#,
+        pair = case.pair,
+        m_b = case.m_b,
+        root = env!("CARGO_MANIFEST_DIR"),
+        speeds = speeds.join(", "),
+    )
+}
+
+/// Runs a case's chain: the metrics at each speed (`None` for a run that
+/// did not complete).
+fn run_chain(case: &Case) -> Result<Vec<(f64, Option<Metrics>)>, String> {
+    let top = case.observations.iter().map(|o| o.rpm).fold(0.0, f64::max);
+    let text = chain_text(case, top);
+    let sc = crate::run::load_text(&text, "<validate experiments>", "validate")
+        .map_err(|e| e.to_string())?;
+    let grid = crate::sweep::grid::expand(&sc).map_err(|e| e.to_string())?;
+    let mut prev: Option<crate::sweep::PointResult> = None;
+    let mut out = Vec::new();
+    for p in &grid.points {
+        let r = crate::sweep::run_point(p, prev.as_ref());
+        let rpm = p
+            .scenario
+            .drive
+            .speed(0.0)
+            .map_or(f64::NAN, |w| w * 60.0 / std::f64::consts::TAU);
+        out.push((rpm, r.metrics.clone()));
+        prev = Some(r);
+    }
+    Ok(out)
+}
+
+/// The chain's per-speed table (Markdown).
+fn table(chain: &[(f64, Option<Metrics>)]) -> String {
+    let mut s = String::from("| rpm | label | contact | whirl / drive |\n|---|---|---|---|\n");
+    for (rpm, m) in chain {
+        match m {
+            Some(m) => {
+                let _ = writeln!(
+                    s,
+                    "| {rpm} | {} | {:.2} | {:+.2} |",
+                    m.label, m.contact_fraction, m.whirl_over_drive
+                );
+            }
+            None => {
+                let _ = writeln!(s, "| {rpm} | (did not complete) | | |");
+            }
+        }
+    }
+    s
+}
+
+/// One observation's check against the chain's run at its speed.
+fn check(case: &Case, o: &Observation, m: Option<&Metrics>) -> Check {
+    let name = format!("{}-{}g-{}rpm", case.pair, grams(case.m_b), o.rpm);
+    let contact = m.map_or(f64::NAN, |m| m.contact_fraction);
+    let whirl = |sign: f64| match m {
+        Some(m) if m.contact_fraction > 0.01 => sign * m.whirl_over_drive,
+        Some(_) => f64::NEG_INFINITY,
+        None => f64::NAN,
+    };
+    let c = match o.expect {
+        Expect::Centred => Check::new(
+            SUITE,
+            name,
+            "contact fraction after the transient",
+            contact,
+            0.0,
+            o.source,
+            Tolerance::AtMost,
+            "the experiment saw no contact",
+        ),
+        Expect::Contact => Check::new(
+            SUITE,
+            name,
+            "contact fraction after the transient",
+            contact,
+            0.01,
+            o.source,
+            Tolerance::AtLeast,
+            "the experiment saw contact (bumping or whirl along the shell)",
+        ),
+        Expect::ForwardWhirl => Check::new(
+            SUITE,
+            name,
+            "whirl over drive in contact (positive: forward)",
+            whirl(1.0),
+            0.0,
+            o.source,
+            Tolerance::AtLeast,
+            "the experiment saw the rotor orbit with the drive while in contact",
+        ),
+        Expect::BackwardWhirl => Check::new(
+            SUITE,
+            name,
+            "minus whirl over drive in contact (positive: backward)",
+            whirl(-1.0),
+            0.0,
+            o.source,
+            Tolerance::AtLeast,
+            "the experiment saw the rotor orbit against the drive while in contact",
+        ),
+    };
+    match o.known_miss {
+        Some(why) => c.expected_failure(why),
+        None => c,
+    }
+}
+
+/// The experiment checks (none in the fast subset: four rig chains of
+/// 20 s per speed, about 15 min of simulated time).
 pub fn checks(fast: bool, progress: &mut dyn FnMut(&str)) -> Vec<Check> {
     let mut out = Vec::new();
     if fast {
         return out;
     }
-    let cases = [
-        ("exp-fig-2.8a-37.5rpm.toml", Expect::Centred, "Fig. 2.8a: rotation about the centre at 37.5 rpm (28 g, rubber-Al)"),
-        ("exp-fig-2.9-al-al-37.5rpm.toml", Expect::Centred, "Fig. 2.9: no contact at 37.5 rpm (Al-Al)"),
-        ("exp-fig-4.1b-61.7g-28.3rpm.toml", Expect::Centred, "Fig. 4.1b: rotation about the centre at 28.3 rpm (61.7 g)"),
-        ("exp-fig-2.8b-55.4rpm.toml", Expect::Contact, "Fig. 2.8b / Sec. 4.1: contact from about 55 rpm (bumping)"),
-        ("exp-fig-2.8c-73.8rpm.toml", Expect::Contact, "Fig. 2.8c: whirl along the shell at 73.8 rpm (the 28 g band is 55-82 rpm)"),
-        ("exp-fig-2.8d-81.6rpm.toml", Expect::BackwardWhirl, "Fig. 2.8d: bumping, then backward whirl at 81.6 rpm"),
-        ("exp-fig-2.8e-92.5rpm.toml", Expect::Centred, "Fig. 2.8e: back to the centre at 92.5 rpm (28 g)"),
-        ("exp-fig-2.8f-148.2rpm.toml", Expect::Centred, "Fig. 2.8f: rotation about the centre at 148.2 rpm"),
-        ("exp-fig-2.10-al-al-83.1rpm.toml", Expect::Contact, "Fig. 2.10: bumping, then forward whirl at 83.1 rpm (Al-Al)"),
-        ("exp-fig-2.11-2.14-rubber-rubber-55.6rpm.toml", Expect::BackwardWhirl, "Figs. 2.13-2.14: high friction turns the contact into backward whirl (55.6 rpm, rubber-rubber)"),
-        ("exp-fig-4.1c-61.7g-74rpm.toml", Expect::Contact, "Fig. 4.1c: forward whirl at 74 rpm (61.7 g)"),
-        ("exp-fig-4.1d-61.7g-92.5rpm.toml", Expect::Contact, "Fig. 4.1d: bumping at 92.5 rpm (61.7 g keeps contact beyond 82 rpm)"),
-        ("exp-fig-4.1e-61.7g-130rpm.toml", Expect::Contact, "Fig. 4.1e / 4.3b: 61.7 g keeps contact up to about 130 rpm"),
-    ];
-    let mut backward_ratio = None;
+    let cases = cases();
     progress(&format!(
-        "experiments: {} rig runs of 20 s (scenarios/exp-*.toml), in parallel",
+        "experiments: {} run-up chains of the calibrated rig at the experiment's speeds, {DWELL} s each, in parallel",
         cases.len()
     ));
     use rayon::prelude::*;
-    let results: Vec<Option<Statistics>> = cases.par_iter().map(|c| stats(c.0)).collect();
-    for ((file, expect, source), result) in cases.into_iter().zip(results) {
-        let Some(s) = result else {
-            out.push(Check::new(
-                SUITE,
-                file,
-                "the run",
-                f64::NAN,
-                0.0,
-                source,
-                Tolerance::AtMost,
-                "the scenario must run",
-            ));
-            continue;
-        };
-        let name = file.trim_end_matches(".toml").trim_start_matches("exp-");
-        match expect {
-            Expect::Centred => out.push(Check::new(
-                SUITE,
-                name,
-                "contact fraction after the transient",
-                s.contact_fraction,
-                0.0,
-                source,
-                Tolerance::AtMost,
-                "the experiment saw no contact",
-            )),
-            Expect::Contact => out.push(Check::new(
-                SUITE,
-                name,
-                "contact fraction after the transient",
-                s.contact_fraction,
-                0.01,
-                source,
-                Tolerance::AtLeast,
-                "the experiment saw contact (bumping or whirl along the shell)",
-            )),
-            Expect::BackwardWhirl => {
+    let chains: Vec<_> = cases.par_iter().map(run_chain).collect();
+    let mut backward_ratio = None;
+    for (case, chain) in cases.iter().zip(chains) {
+        let chain = match chain {
+            Ok(c) => c,
+            Err(e) => {
                 out.push(Check::new(
                     SUITE,
-                    name,
-                    "whirl over drive in contact (negative: backward)",
-                    if s.contact_fraction > 0.01 {
-                        s.whirl_over_drive
-                    } else {
-                        f64::INFINITY
-                    },
+                    format!("{}-{}g", case.pair, grams(case.m_b)),
+                    "the chain",
+                    f64::NAN,
                     0.0,
-                    source,
+                    "the calibrated rig",
                     Tolerance::AtMost,
-                    "the experiment saw the rotor orbit against the drive while in contact",
+                    format!("the chain must run: {e}"),
                 ));
-                if s.contact_fraction > 0.5 && s.whirl_over_drive < 0.0 {
-                    backward_ratio = Some(s.whirl_over_spin.abs());
+                continue;
+            }
+        };
+        let detail = table(&chain);
+        for (k, o) in case.observations.iter().enumerate() {
+            let m = chain
+                .iter()
+                .find(|(rpm, _)| (rpm - o.rpm).abs() < 1e-9)
+                .and_then(|(_, m)| m.as_ref());
+            if let (Expect::BackwardWhirl, "rubber-rubber", Some(m)) = (o.expect, case.pair, m) {
+                if m.contact_fraction > 0.5 && m.whirl_over_drive < 0.0 {
+                    backward_ratio = Some(m.whirl_over_spin.abs());
                 }
             }
+            let mut c = check(case, o, m);
+            if k == 0 {
+                c.detail = Some(format!(
+                    "The chain ({}, {} g, run up from rest):\n\n{detail}",
+                    case.pair,
+                    grams(case.m_b)
+                ));
+            }
+            out.push(c);
         }
     }
     out.push(Check::new(
         SUITE,
         "backward-whirl-frequency-ratio",
-        "magnitude of whirl / spin in the rig's backward whirl",
+        "magnitude of whirl / spin in the rubber-rubber backward whirl at 55.35 rpm",
         backward_ratio.unwrap_or(f64::NAN),
         4.05,
         "Sec. 2.3.4: the experiment's backward-whirl frequency ratio 4.05 (theory d/(D-d) = 3.90)",

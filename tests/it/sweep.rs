@@ -100,6 +100,22 @@ fn bad_grids_are_refused_before_any_run() {
             "[sweep]\nmode = \"quasi-static\"\nrig.m_b = [0.01]\n",
             &["sweep.mode", "drive.speed_rpm"],
         ),
+        (
+            "[sweep]\nmode = \"run-up\"\nrig.m_b = [0.01]\n",
+            &["sweep.mode", "run-up", "drive.speed_rpm"],
+        ),
+        (
+            "[sweep]\nensemble = [\"initial.phi\"]\nrig.m_b = [0.01]\n",
+            &["sweep.ensemble", "initial.phi", "one of this sweep's axes"],
+        ),
+        (
+            "[sweep]\nensemble = [\"drive.speed_rpm\"]\ndrive.speed_rpm = [40.0]\n",
+            &["sweep.ensemble", "other than the drive speed"],
+        ),
+        (
+            "[sweep]\nensemble = \"rig.m_b\"\nrig.m_b = [0.01]\n",
+            &["sweep.ensemble", "list of axis keys"],
+        ),
     ];
     for (i, (grid, expect)) in cases.iter().enumerate() {
         let f = write(&d, &format!("bad{i}.toml"), &format!("{BASE}{grid}"));
@@ -560,4 +576,63 @@ fn a_comment_or_whitespace_does_not_make_another_scenario() {
     let o = sweep(&h, &out, &[]);
     assert_eq!(o.status.code(), Some(2), "another scenario is bad input");
     assert!(String::from_utf8_lossy(&o.stderr).contains("another scenario"));
+}
+
+/// A run-up ensemble: for each of two friction coefficients, three starts
+/// (the rotor's initial whirl angle) run up three speeds each, every run
+/// from the previous one's final state; the shares of each phase per
+/// coefficient and speed, counted here from `runs.csv`, are those of
+/// `shares.csv`.
+#[test]
+fn a_run_up_ensemble_reports_each_phases_share_per_speed() {
+    let d = tmpdir("ensemble");
+    let grid = "[sweep]\nmode = \"run-up\"\nensemble = [\"initial.phi\"]\ncontact.mu = [0.1, 0.7]\ninitial.phi = [0.0, 2.0, 4.0]\ndrive.speed_rpm = [40.0, 120.0, 200.0]\n";
+    let f = write(&d, "ens.toml", &format!("{BASE}{grid}"));
+    let out = d.join("out");
+    ok(&sweep(&f, &out, &[]));
+    let runs = read(&out.join("runs.csv"));
+    let mut lines = runs.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    assert_eq!(rows.len(), 18, "6 chains of 3 speeds, no run-down");
+    assert!(rows.iter().all(|r| r[col("branch")] == "up"));
+    for (k, r) in rows.iter().enumerate() {
+        assert_eq!(r[col("chain")], (k / 3).to_string());
+        let from = &r[col("started_from")];
+        assert_eq!(from == "initial", k % 3 == 0, "row {k}: {from}");
+    }
+    // Shares counted from runs.csv: (mu, speed, label) -> count.
+    type Key = (String, String, String);
+    let mut want: std::collections::BTreeMap<Key, usize> = Default::default();
+    for r in &rows {
+        let key = (
+            r[col("contact.mu")].clone(),
+            r[col("drive.speed_rpm")].clone(),
+            r[col("label")].clone(),
+        );
+        *want.entry(key).or_default() += 1;
+    }
+    let shares = read(&out.join("shares.csv"));
+    let mut sl = shares.lines();
+    assert_eq!(
+        sl.next().unwrap(),
+        "contact.mu,drive.speed_rpm,branch,members,phase,count,share"
+    );
+    let mut got: std::collections::BTreeMap<Key, usize> = Default::default();
+    let mut per_group: std::collections::BTreeMap<(String, String), f64> = Default::default();
+    for l in sl {
+        let c: Vec<&str> = l.split(',').collect();
+        assert_eq!((c[2], c[3]), ("up", "3"), "{l}");
+        let count: usize = c[5].parse().unwrap();
+        let share: f64 = c[6].parse().unwrap();
+        assert!((share - count as f64 / 3.0).abs() < 1e-15, "{l}");
+        got.insert((c[0].into(), c[1].into(), c[4].into()), count);
+        *per_group.entry((c[0].into(), c[1].into())).or_default() += share;
+    }
+    assert_eq!(got, want);
+    assert_eq!(per_group.len(), 6, "2 mu x 3 speeds");
+    assert!(per_group.values().all(|s| (s - 1.0).abs() < 1e-12));
 }
