@@ -3,7 +3,8 @@
 //! - `characteristic.png`: the characteristic diagram (Figs. 4.1a, 4.3, 4.6-4.8):
 //!   the once-per-revolution dots of rho against the last axis (the drive
 //!   speed), one panel per combination of the other axes (columns: the first
-//!   of them, e.g. mu; rows: the rest, e.g. m_b), coloured by the run's
+//!   of them, e.g. mu; rows: the rest, e.g. m_b; an ensemble's runs share
+//!   their panel, whose title says how many), coloured by the run's
 //!   phase label, the clearance as a dashed line; a quasi-static run-down is
 //!   drawn with crosses, the run-up with dots; a run without dots (it
 //!   diverged or failed) is a large cross at the top of the axis;
@@ -48,21 +49,38 @@ fn short(key: &str) -> &str {
 }
 
 /// The panels: for each combination of the non-last axes, its title and the
-/// results in it; plus the layout (rows, cols).
+/// results in it; plus the layout (rows, cols). The ensemble axes make no
+/// panels of their own: an ensemble's runs share their panel (its title
+/// says how many and over what).
 pub(crate) type Panels<'a> = (Vec<(String, Vec<&'a PointResult>)>, usize, usize);
 
 pub(crate) fn panels<'a>(grid: &Grid, results: &'a [PointResult]) -> Panels<'a> {
     let axes = &grid.spec.axes;
-    let other = axes.len() - 1;
+    let ensemble = &grid.spec.ensemble;
+    let kept: Vec<usize> = (0..axes.len() - 1)
+        .filter(|&i| !ensemble.contains(&axes[i].key))
+        .collect();
     let mut out: Vec<(Vec<AxisValue>, Vec<&PointResult>)> = Vec::new();
     for r in results {
-        let key = r.values[..other].to_vec();
+        let key: Vec<AxisValue> = kept.iter().map(|&i| r.values[i].clone()).collect();
         match out.iter_mut().find(|(k, _)| *k == key) {
             Some((_, v)) => v.push(r),
             None => out.push((key, vec![r])),
         }
     }
-    let cols = if other == 0 { 1 } else { axes[0].values.len() };
+    // Members of each panel's ensemble: the product of the ensemble axes.
+    let members: usize = axes
+        .iter()
+        .filter(|a| ensemble.contains(&a.key))
+        .map(|a| a.values.len())
+        .product();
+    let suffix = if ensemble.is_empty() {
+        String::new()
+    } else {
+        let over: Vec<&str> = ensemble.iter().map(|k| short(k)).collect();
+        format!("{members} runs per speed over {}", over.join(", "))
+    };
+    let cols = kept.first().map_or(1, |&i| axes[i].values.len());
     let n = out.len().max(1);
     let rows = n.div_ceil(cols);
     // Grid order varies the last axes fastest; lay out column = first axis.
@@ -72,13 +90,15 @@ pub(crate) fn panels<'a>(grid: &Grid, results: &'a [PointResult]) -> Panels<'a> 
         for col in 0..cols {
             let i = col * per_col + row;
             if let Some((k, v)) = out.get(i) {
-                let title = axes[..other]
+                let mut parts: Vec<String> = kept
                     .iter()
                     .zip(k)
-                    .map(|(a, v)| format!("{} = {v}", short(&a.key)))
-                    .collect::<Vec<_>>()
-                    .join(", ");
-                laid.push((title, v.clone()));
+                    .map(|(&a, v)| format!("{} = {v}", short(&axes[a].key)))
+                    .collect();
+                if !suffix.is_empty() {
+                    parts.push(suffix.clone());
+                }
+                laid.push((parts.join(", "), v.clone()));
             }
         }
     }

@@ -1,8 +1,9 @@
 //! `phase-map.png` of a sweep: one row per panel (a combination of the
 //! axes but the last), one cell per speed, coloured by label
 //! (quasi-static: the upper half of a cell is the run-up, the lower the
-//! run-down); black cells ran away, grey ones failed. The legend names only
-//! the classes drawn.
+//! run-down); black cells ran away, grey ones failed. An ensemble's runs
+//! at one speed split their cell into stripes sorted by class (a colour's
+//! stripes are its share). The legend names only the classes drawn.
 
 use crate::plot::legend::{self, Entry};
 use crate::plot::{init_font, io_err, paths, FAMILY};
@@ -37,17 +38,34 @@ pub fn phase_map_plan(base: &Scenario, grid: &Grid, results: &[PointResult]) -> 
     let mut rows = Vec::new();
     for (row, (title, rs)) in panels.into_iter().enumerate() {
         rows.push(title);
+        // The runs of one cell (an ensemble's members at one speed and
+        // branch) split it into stripes, sorted by class: the stripes of a
+        // colour are that class's share.
+        let mut cell: Vec<((u64, u8), Vec<&PointResult>)> = Vec::new();
         for r in rs {
-            let y = row as f64;
-            let (ya, yb) = match r.branch {
-                Branch::None => (y + 0.05, y + 0.95),
-                Branch::Up => (y + 0.5, y + 0.95),
-                Branch::Down => (y + 0.05, y + 0.5),
-            };
-            cells.push((row, x_in(grid, r), ya, yb, colour_of(&cols_of, r)));
-            let class = class_of(r);
-            if !drawn.contains(&class) {
-                drawn.push(class);
+            let key = (x_in(grid, r).to_bits(), r.branch as u8);
+            match cell.iter_mut().find(|(k, _)| *k == key) {
+                Some((_, v)) => v.push(r),
+                None => cell.push((key, vec![r])),
+            }
+        }
+        for (_, mut members) in cell {
+            members.sort_by_key(|r| class_of(r));
+            let n = members.len() as f64;
+            for (k, r) in members.into_iter().enumerate() {
+                let y = row as f64;
+                let (ya, yb) = match r.branch {
+                    Branch::None => (y + 0.05, y + 0.95),
+                    Branch::Up => (y + 0.5, y + 0.95),
+                    Branch::Down => (y + 0.05, y + 0.5),
+                };
+                let h = (yb - ya) / n;
+                let (a, b) = (ya + k as f64 * h, ya + (k + 1) as f64 * h);
+                cells.push((row, x_in(grid, r), a, b, colour_of(&cols_of, r)));
+                let class = class_of(r);
+                if !drawn.contains(&class) {
+                    drawn.push(class);
+                }
             }
         }
     }
@@ -78,11 +96,14 @@ pub fn phase_map(
         root.fill(&WHITE).map_err(io_err)?;
         let (main, strip) = root.split_vertically(main_h);
         let titles = &plan.rows;
+        // Room for the longest row title (about 7 px a character at 12 px).
+        let longest = titles.iter().map(|t| t.chars().count()).max().unwrap_or(0);
+        let label_w = (longest as u32 * 7 + 16).clamp(170, 480);
         let mut ch = ChartBuilder::on(&main)
             .caption(&plan.title, (FAMILY, 18))
             .margin(10)
             .x_label_area_size(40)
-            .y_label_area_size(170)
+            .y_label_area_size(label_w)
             .build_cartesian_2d(x0..x1, 0.0..n as f64)
             .map_err(io_err)?;
         ch.configure_mesh()

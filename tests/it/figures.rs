@@ -324,3 +324,59 @@ fn a_run_without_plots_removes_the_figures_of_an_earlier_run_only() {
     assert_eq!(std::fs::read(out.join("notes.txt")).unwrap(), b"mine");
     assert!(out.join("samples.csv").exists());
 }
+
+/// An ensemble's runs share their panel: a sweep over mu (2) with an
+/// ensemble of 3 starts gives 2 panels, each with the 3 starts' runs at
+/// every speed and a title saying so; in the phase map they split their
+/// cell into stripes.
+#[test]
+fn an_ensemble_shares_its_panel() {
+    let text = SWEEP.replace(
+        "[sweep]\n",
+        "[sweep]\nmode = \"run-up\"\nensemble = [\"initial.phi\"]\ninitial.phi = [0.0, 2.0, 4.0]\n",
+    );
+    let base = drillsim::run::load_text(&text, "figs.toml", "figs").unwrap();
+    let grid = grid::expand(&base).unwrap();
+    let results = drillsim::sweep::run_in_memory(&grid);
+    assert_eq!(results.len(), 30);
+    let c = figures::characteristic_plan(&base, &grid, &results);
+    let e = figures::extremes_plan(&base, &grid, &results);
+    for titles in [
+        c.panels.iter().map(|p| &p.title).collect::<Vec<_>>(),
+        e.panels.iter().map(|p| &p.title).collect(),
+    ] {
+        assert_eq!(titles.len(), 2, "{titles:?}");
+        assert!(titles[0].contains("mu = 0.1") && titles[1].contains("mu = 0.7"));
+        assert!(
+            titles
+                .iter()
+                .all(|t| t.contains("3 runs per speed over phi")),
+            "{titles:?}"
+        );
+    }
+    // The phase map: each speed's cell split into 3 stripes that tile the
+    // run-up half of the row, sorted by class.
+    let m = drillsim::sweep::phase_map::phase_map_plan(&base, &grid, &results);
+    assert_eq!(m.rows.len(), 2);
+    assert_eq!(m.cells.len(), 30);
+    for row in 0..2 {
+        for x in [40.0, 80.0, 120.0, 160.0, 200.0] {
+            let mut spans: Vec<(f64, f64)> = m
+                .cells
+                .iter()
+                .filter(|c| c.0 == row && (c.1 - x).abs() < 1e-9)
+                .map(|c| (c.2, c.3))
+                .collect();
+            spans.sort_by(|a, b| a.0.total_cmp(&b.0));
+            assert_eq!(spans.len(), 3, "row {row} at {x}");
+            let y = row as f64;
+            assert!(
+                (spans[0].0 - (y + 0.5)).abs() < 1e-12 && (spans[2].1 - (y + 0.95)).abs() < 1e-12
+            );
+            assert!(
+                spans.windows(2).all(|w| (w[0].1 - w[1].0).abs() < 1e-12),
+                "{spans:?}"
+            );
+        }
+    }
+}
