@@ -45,6 +45,10 @@ pub struct RunReport {
     pub final_rig: Option<crate::multibody::RigState>,
 }
 
+/// How still the rig's rotor must be at its start at rest: it moves less
+/// than this over a pass of relaxation \[m\] ([`RigSim::settle_at_rest`]).
+const SETTLED: f64 = 1e-7;
+
 /// The embedded lab-rig URDF (`models/lab-rig.urdf`), used when a scenario
 /// names that file and it is not on disk (an installed binary).
 pub const LAB_RIG_URDF: &str = include_str!("../models/lab-rig.urdf");
@@ -225,10 +229,19 @@ pub fn run_into(sc: &Scenario, sink: &mut dyn Sink) -> std::io::Result<RunReport
                     )
                 })?;
             } else {
+                // A bent rod starts in its equilibrium, not straight (a
+                // straight rod's start is its rest shape already).
+                if setup.chain.rest_offset() > 0.0 && sim.settle_at_rest(SETTLED).is_none() {
+                    return Err(std::io::Error::other(
+                        "the rig did not settle at rest before the run",
+                    ));
+                }
                 let (r, phi) = (sc.initial.rho, sc.initial.phi);
                 let rest = setup.chain.rom_params().rho0;
                 if (r - rest).abs() > 0.0 || phi != 0.0 {
-                    sim.displace_rotor(r * phi.cos() - rest, r * phi.sin());
+                    // From where the rotor rests to (r, phi).
+                    let c = sim.rotor_centre();
+                    sim.displace_rotor(r * phi.cos() - c.x, r * phi.sin() - c.y);
                 }
             }
             let (stats, outcome) =

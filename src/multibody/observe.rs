@@ -16,18 +16,9 @@ impl RigSim {
     /// springs, contact \[J\].
     pub fn energy(&self) -> f64 {
         let g = self.world.gravity;
-        let mut e = -self.gravity_datum;
-        for (i, h) in self.bodies.iter().enumerate() {
-            let rb = &self.world.bodies[*h];
-            let b = &self.chain.bodies[i];
-            // Kinetic energy about the centre of mass, from the chain's mass properties.
-            let v = rb.velocity_at_point(self.com(i));
-            let w = rb.position().rotation.inverse() * rb.angvel();
-            let iw: [f64; 3] =
-                std::array::from_fn(|a| (0..3).map(|k| b.inertia[a][k] * w[k]).sum());
-            e +=
-                0.5 * b.mass * v.length_squared() + 0.5 * (w.x * iw[0] + w.y * iw[1] + w.z * iw[2]);
-            e -= b.mass * g.dot(self.com(i));
+        let mut e = self.kinetic_energy() - self.gravity_datum;
+        for i in 0..self.bodies.len() {
+            e -= self.chain.bodies[i].mass * g.dot(self.com(i));
         }
         for (j, h) in self.chain.joints.iter().zip(&self.joints) {
             if let JointKind::Ball {

@@ -478,7 +478,7 @@ impl RigSim {
 
     /// Unwraps the drive, spin and whirl angles (every step, so that no turn
     /// is lost however seldom the record is sampled).
-    fn track_angles(&mut self) {
+    pub(super) fn track_angles(&mut self) {
         let top = twist_z(self.body(0).position().rotation);
         let spin = twist_z(self.rotor().position().rotation);
         let c = self.rotor_centre();

@@ -207,10 +207,26 @@ impl Chain {
         (x * x + y * y).sqrt()
     }
 
+    /// The angle of the unbalanced mass about the rotor's axis, from the
+    /// rotor's x (the direction the rod's pre-bend puts the rotor) \[rad\]; `None` if
+    /// the chain has no imbalance link.
+    pub fn imbalance_angle(&self) -> Option<f64> {
+        let (_, p, _) = self.imbalance?;
+        Some((p[1] - self.rotor.centre[1]).atan2(p[0] - self.rotor.centre[0]))
+    }
+
     /// Moves the unbalanced mass to `mass` at `radius` along the rotor's x,
     /// updating the rotor body's mass properties. `None` if the chain has no
     /// imbalance link.
     pub fn set_imbalance(&mut self, mass: f64, radius: f64) -> Option<()> {
+        self.set_imbalance_at(mass, radius, 0.0)
+    }
+
+    /// Moves the unbalanced mass to `mass` at `radius` and `angle` \[rad\]
+    /// from the rotor's x (the pre-bend's direction) about its axis, updating
+    /// the rotor body's mass properties. `None` if the chain has no
+    /// imbalance link.
+    pub fn set_imbalance_at(&mut self, mass: f64, radius: f64, angle: f64) -> Option<()> {
         let (b, p, m0) = self.imbalance?;
         let body = &mut self.bodies[b];
         // Inertia about the body origin, remove the old point, add the new.
@@ -228,7 +244,11 @@ impl Chain {
         let zero = [[0.0; 3]; 3];
         let mut i_o = about_origin(body.mass, body.com, body.inertia, 1.0);
         let rem = about_origin(m0, p, zero, 1.0);
-        let new_p = [self.rotor.centre[0] + radius, self.rotor.centre[1], p[2]];
+        let new_p = [
+            self.rotor.centre[0] + radius * angle.cos(),
+            self.rotor.centre[1] + radius * angle.sin(),
+            p[2],
+        ];
         let add = about_origin(mass, new_p, zero, 1.0);
         for a in 0..3 {
             for k in 0..3 {

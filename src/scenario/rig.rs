@@ -25,6 +25,7 @@ pub(super) struct RawRig {
     pub(super) m: Option<f64>,
     pub(super) m_b: Option<f64>,
     pub(super) e: Option<f64>,
+    pub(super) imbalance_angle: Option<f64>,
     pub(super) i1: Option<f64>,
     pub(super) i2: Option<f64>,
     pub(super) i3: Option<f64>,
@@ -70,6 +71,8 @@ pub enum RigRequest {
         m_b: Option<f64>,
         /// Its eccentricity \[m\], if moved.
         e: Option<f64>,
+        /// Its angle from the pre-bend's direction \[rad\], if moved.
+        imbalance_angle: Option<f64>,
         /// The contact stiffness K_p \[N/m\], if given.
         k_p: Option<f64>,
         /// The fixed-step settings.
@@ -196,6 +199,13 @@ pub(super) fn parse(
     if rapier.is_some() {
         return Err(c.err("rapier", "", "the [rapier] table is for model = \"rapier\""));
     }
+    if let Some(a) = r.imbalance_angle {
+        return Err(c.err(
+            "rig.imbalance_angle",
+            a,
+            "the reduced-order models put the unbalanced mass in the pre-bend's direction; the angle is a setting of model = \"rapier\"",
+        ));
+    }
     let base = match (&r.table, &r.urdf) {
         (_, Some(u)) => RomBase::Urdf(u.clone()),
         (Some(name), None) => RomBase::Table(table(name).map(|t| t.params).ok_or_else(|| {
@@ -247,7 +257,7 @@ fn multibody(
             return Err(c.err(
                 &format!("rig.{key}"),
                 "",
-                "not a parameter of the multibody rig: it comes from the URDF (write one with `drillsim model RIG.toml`); the rig takes urdf, segments, m_b, e, rho0, k_p",
+                "not a parameter of the multibody rig: it comes from the URDF (write one with `drillsim model RIG.toml`); the rig takes urdf, segments, m_b, e, imbalance_angle, rho0, k_p",
             ));
         }
     }
@@ -283,11 +293,16 @@ fn multibody(
     };
     let m_b = r.m_b.map(|x| c.non_negative("rig.m_b", x)).transpose()?;
     let e = r.e.map(|x| c.non_negative("rig.e", x)).transpose()?;
+    let imbalance_angle = r
+        .imbalance_angle
+        .map(|x| c.finite("rig.imbalance_angle", x))
+        .transpose()?;
     let k_p = r.k_p.map(|k| c.positive("rig.k_p", k)).transpose()?;
     Ok(RigRequest::Multibody {
         chain,
         m_b,
         e,
+        imbalance_angle,
         k_p,
         settings: settings(c, rapier)?,
     })
@@ -353,15 +368,17 @@ pub(super) fn finish(
             RigRequest::Multibody {
                 m_b,
                 e,
+                imbalance_angle,
                 k_p,
                 settings,
                 ..
             },
             ResolvedRig::Chain { source, mut chain },
         ) => {
-            if m_b.is_some() || e.is_some() {
+            if m_b.is_some() || e.is_some() || imbalance_angle.is_some() {
                 let p = chain.rom_params();
                 let (m_b, e) = (m_b.unwrap_or(p.m_b), e.unwrap_or(p.e));
+                let angle = imbalance_angle.or(chain.imbalance_angle()).unwrap_or(0.0);
                 if e > chain.rotor.radius {
                     return Err(c.err(
                         "rig.e",
@@ -372,7 +389,7 @@ pub(super) fn finish(
                         ),
                     ));
                 }
-                chain.set_imbalance(m_b, e).ok_or_else(|| {
+                chain.set_imbalance_at(m_b, e, angle).ok_or_else(|| {
                     c.err("rig.m_b", m_b, "the URDF has no `imbalance` link to change")
                 })?;
             }

@@ -12,6 +12,9 @@ use crate::sink::csv::csv_field;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
+/// An ensemble: its first position in grid order and its phases' counts.
+type Group = (usize, BTreeMap<String, usize>);
+
 /// The phase a run counts as.
 fn phase(r: &PointResult) -> String {
     match (&r.status, &r.metrics) {
@@ -31,7 +34,7 @@ pub fn shares_csv(grid: &Grid, results: &[PointResult]) -> Option<String> {
         .collect();
     // Group key (the kept axes' values and the branch, as text) -> the
     // group's position in grid order and its phase counts.
-    let mut groups: BTreeMap<Vec<String>, (usize, BTreeMap<String, usize>)> = BTreeMap::new();
+    let mut groups: BTreeMap<Vec<String>, Group> = BTreeMap::new();
     for r in results {
         let mut key: Vec<String> = kept.iter().map(|&i| r.values[i].to_string()).collect();
         key.push(r.branch.name().to_string());
@@ -39,8 +42,7 @@ pub fn shares_csv(grid: &Grid, results: &[PointResult]) -> Option<String> {
         let g = groups.entry(key).or_insert((n, BTreeMap::new()));
         *g.1.entry(phase(r)).or_insert(0) += 1;
     }
-    let mut ordered: Vec<(&Vec<String>, &(usize, BTreeMap<String, usize>))> =
-        groups.iter().collect();
+    let mut ordered: Vec<(&Vec<String>, &Group)> = groups.iter().collect();
     ordered.sort_by_key(|(_, (first, _))| *first);
     let mut s = String::new();
     for &i in &kept {

@@ -174,11 +174,11 @@ fn run_chain(case: &Case) -> Result<Vec<(f64, Option<Metrics>)>, String> {
     let mut out = Vec::new();
     for p in &grid.points {
         let r = crate::sweep::run_point(p, prev.as_ref());
-        let rpm = p
-            .scenario
-            .drive
-            .speed(0.0)
-            .map_or(f64::NAN, |w| w * 60.0 / std::f64::consts::TAU);
+        // The speed as the grid lists it (not back from rad/s).
+        let rpm = match p.values.last() {
+            Some(crate::scenario::AxisValue::Number(x)) => *x,
+            _ => f64::NAN,
+        };
         out.push((rpm, r.metrics.clone()));
         prev = Some(r);
     }

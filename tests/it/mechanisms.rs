@@ -1,8 +1,10 @@
 //! The physics options the experiment needs (issue 16), each against an
 //! analytic result: the compliant clamp (a cantilever on a rotational
 //! spring), stationary against rotating damping (the Jeffcott rotor's
-//! stability threshold), and the DC motor (its torque-speed line and the
-//! spin-up time constant).
+//! stability threshold), the DC motor (its torque-speed line and the
+//! spin-up time constant), the contact restitution, the imbalance's angle
+//! (a rotation of a straight rotor), and the bent rod's start at rest in its
+//! equilibrium (the springs' rest shape without gravity).
 
 use drillsim::model::contact::{ContactLaw, FrictionLaw};
 use drillsim::model::drive::Drive;
@@ -434,4 +436,112 @@ sample_rate = 10000.0
         lossy / own
     );
     assert!((lossy / own - 0.7).abs() < 0.02, "{lossy} / {own}");
+}
+
+/// The rotor's orbit radius on the rig, run up slowly from rest to `rpm` and
+/// held (no contact), averaged over the last second, with the imbalance at
+/// `angle` from the pre-bend's direction (`rig.imbalance_angle`).
+fn orbit(urdf: &str, angle: f64, rpm: f64) -> (f64, Vec<drillsim::record::Sample>) {
+    let text = format!(
+        "schema = 1\nmodel = \"rapier\"\nduration = 10.0\n[rig]\nurdf = \"{}/{urdf}\"\nm_b = 0.028\nimbalance_angle = {angle:?}\n[contact]\npair = \"rubber-aluminium\"\n[drive]\nramp = {{ from_rpm = 0.0, to_rpm = {rpm:?}, duration = 8.0 }}\n[rapier]\ndt = 2e-4\n[output]\nsample_rate = 200.0\ntransient = 9.0\n",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let sc = drillsim::run::load_text(&text, "orbit.toml", "orbit").unwrap();
+    let mut m = Memory::default();
+    drillsim::run::run_into(&sc, &mut m).unwrap();
+    assert_eq!(m.outcome, Some(Outcome::Completed));
+    let tail: Vec<f64> = m
+        .samples
+        .iter()
+        .filter(|s| s.t >= 9.0)
+        .map(|s| s.rho)
+        .collect();
+    (tail.iter().sum::<f64>() / tail.len() as f64, m.samples)
+}
+
+/// The imbalance's angle about the axis (`rig.imbalance_angle`): on a
+/// straight rod (the nominal rig) it is a rotation of the whole problem
+/// (gravity is along the axis, the shell round), so the orbit radius is the
+/// same and the whirl angle turns by the angle.
+#[test]
+fn the_imbalance_angle_rotates_a_straight_rotor() {
+    let nominal = "models/lab-rig.urdf";
+    let (r0, s0) = orbit(nominal, 0.0, 40.0);
+    let (r1, s1) = orbit(nominal, 1.0, 40.0);
+    assert!(r0 > 1e-4, "the imbalance moves the rotor: {r0}");
+    // Equal up to the step's truncation error, which depends on the
+    // direction the joints bend in (3.5e-4 at dt = 2e-4).
+    assert!((r1 / r0 - 1.0).abs() < 2e-3, "{r1} vs {r0}");
+    let turn = s1.last().unwrap().whirl - s0.last().unwrap().whirl;
+    assert!(
+        (turn - 1.0).abs() < 2e-3,
+        "the whirl angle turned by {turn}"
+    );
+}
+
+/// The rotor's centre over `secs` of the calibrated (bent) rig held at
+/// 0 rpm, started at rest (`drillsim run`'s start), with or without gravity.
+fn at_rest(gravity: bool, secs: f64) -> Vec<f64> {
+    let text = format!(
+        "schema = 1\nmodel = \"rapier\"\nduration = {secs:?}\n[rig]\nurdf = \"{}/models/lab-rig-calibrated.urdf\"\n[contact]\npair = \"rubber-aluminium\"\n[drive]\nspeed_rpm = 0.0\n[rapier]\ngravity = {gravity}\n[output]\nsample_rate = 100.0\n",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let sc = drillsim::run::load_text(&text, "rest.toml", "rest").unwrap();
+    let mut m = Memory::default();
+    drillsim::run::run_into(&sc, &mut m).unwrap();
+    m.samples.iter().map(|s| s.rho).collect()
+}
+
+/// A rig with a pre-bent rod starts at rest in its equilibrium, not
+/// straight: held at 0 rpm it stays where it starts (released from
+/// straight it swung between 0 and 7.9 mm and never stopped). Without
+/// gravity that equilibrium is the springs' rest shape, whose offset is
+/// the chain's rest offset (small angles); gravity pulls the hanging rotor
+/// towards the axis.
+#[test]
+fn a_bent_rig_starts_at_rest_in_its_equilibrium() {
+    let rest = drillsim::rig::urdf::read(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/models/lab-rig-calibrated.urdf"
+    )))
+    .unwrap()
+    .rest_offset();
+    for gravity in [false, true] {
+        let rho = at_rest(gravity, 2.0);
+        let (lo, hi) = rho
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &r| (a.min(r), b.max(r)));
+        eprintln!("gravity {gravity}: rho {lo:e} .. {hi:e} (rest offset {rest:e})");
+        assert!(hi - lo < 0.01 * hi, "it moves: rho {lo} .. {hi}");
+        if gravity {
+            assert!(hi < 0.9 * rest, "gravity pulls it in: {hi} vs {rest}");
+        } else {
+            assert!(
+                (hi / rest - 1.0).abs() < 0.02,
+                "{hi} vs the rest offset {rest}"
+            );
+        }
+    }
+}
+
+/// On the calibrated rig's bent rod the linear responses to the bend and to
+/// the imbalance add as vectors turning with the rotor (both along the
+/// bend's line below the critical speed), so the orbit radii with the
+/// imbalance at 0, pi/2 and pi from the bend obey the parallelogram law
+/// R(pi/2)^2 = (R(0)^2 + R(pi)^2) / 2, whatever the two responses are. (At
+/// 30 rpm the imbalance's weight, tilting the hanging disc, outweighs its
+/// centrifugal pull: R(0) < R(pi).)
+#[test]
+fn the_imbalance_adds_to_the_bend_as_a_vector() {
+    let bent = "models/lab-rig-calibrated.urdf";
+    let (a, _) = orbit(bent, 0.0, 30.0);
+    let (b, _) = orbit(bent, std::f64::consts::FRAC_PI_2, 30.0);
+    let (c, _) = orbit(bent, std::f64::consts::PI, 30.0);
+    let law = ((a * a + c * c) / 2.0).sqrt();
+    eprintln!("R(0) {a}, R(pi/2) {b}, R(pi) {c}, parallelogram {law}");
+    assert!((a - c).abs() > 0.1 * b, "the imbalance matters: {a} vs {c}");
+    assert!(
+        (b / law - 1.0).abs() < 0.02,
+        "R(pi/2) = {b}, parallelogram {law} (R(0) {a}, R(pi) {c})"
+    );
 }
