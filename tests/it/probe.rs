@@ -307,6 +307,7 @@ fn probes() -> Vec<Probe> {
         probe("wrong type", &[("s.toml", &g.replace("m = 0.708", "m = \"heavy\""))], &run("s.toml"), 2, &["s.toml", "rig.m"]).old(),
         probe("missing key", &[("s.toml", &g.replace("duration = 2.0\n", ""))], &run("s.toml"), 2, &["s.toml", "duration"]).old(),
         probe("negative mass", &[("s.toml", &g.replace("m = 0.708", "m = -1.0"))], &run("s.toml"), 2, &["rig.m", "-1", "> 0"]).old(),
+        probe("imbalance angle on a ROM", &[("s.toml", &g.replace("m = 0.708", "m = 0.708\nimbalance_angle = 1.0"))], &run("s.toml"), 2, &["s.toml", "rig.imbalance_angle", "pre-bend", "rapier"]),
         probe("NaN parameter", &[("s.toml", &g.replace("m = 0.708", "m = nan"))], &run("s.toml"), 2, &["rig.m", "NaN", "finite"]).old(),
         probe("infinite duration", &[("s.toml", &g.replace("duration = 2.0", "duration = inf"))], &run("s.toml"), 2, &["duration", "finite"]).old(),
         probe("unknown model", &[("s.toml", &g.replace("rom.liao4", "rom.nope"))], &run("s.toml"), 2, &["model", "rom.nope", "unknown model"]).old(),
