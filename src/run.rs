@@ -46,7 +46,7 @@ pub struct RunReport {
 }
 
 /// How still the rig's rotor must be at its start at rest: it moves less
-/// than this over a pass of relaxation \[m\] ([`RigSim::settle_at_rest`]).
+/// than this over 0.2 s of relaxation \[m\] ([`RigSim::settle_at_rest`]).
 const SETTLED: f64 = 1e-7;
 
 /// The embedded lab-rig URDF (`models/lab-rig.urdf`), used when a scenario

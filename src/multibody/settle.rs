@@ -86,7 +86,7 @@ impl RigSim {
 
     /// Time, steps, the angle histories and the energy's gravity datum
     /// start afresh at the present state (the rig at rest).
-    fn restart_clock(&mut self) {
+    pub(super) fn restart_clock(&mut self) {
         self.t = 0.0;
         self.steps = 0;
         self.drive_torque = 0.0;

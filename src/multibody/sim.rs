@@ -279,13 +279,9 @@ impl RigSim {
             scratch: Scratch::default(),
             loads: (Vector::ZERO, Vector::ZERO),
         };
-        sim.set_drive_velocity(0.0);
-        sim.sync();
-        sim.track_angles();
-        // Gravity's potential is counted from the rig hanging at rest.
-        sim.gravity_datum = (0..sim.bodies.len())
-            .map(|i| -sim.chain.bodies[i].mass * sim.world.gravity.dot(sim.com(i)))
-            .sum();
+        // The drive's rate, the angles' histories and gravity's datum (its
+        // potential is counted from the rig hanging at rest) at the start.
+        sim.restart_clock();
         sim
     }
 

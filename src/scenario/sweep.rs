@@ -33,7 +33,26 @@ pub enum SweepMode {
     RunUp,
 }
 
+impl SweepSpec {
+    /// The positions of the axes that are not ensemble axes, in axis order
+    /// (the speed axis, last, among them).
+    pub fn non_ensemble_axes(&self) -> Vec<usize> {
+        (0..self.axes.len())
+            .filter(|&i| !self.ensemble.contains(&self.axes[i].key))
+            .collect()
+    }
+}
+
 impl SweepMode {
+    /// The mode as the `[sweep]` table names it.
+    pub fn name(self) -> &'static str {
+        match self {
+            SweepMode::Independent => "independent",
+            SweepMode::QuasiStatic => "quasi-static",
+            SweepMode::RunUp => "run-up",
+        }
+    }
+
     /// Whether each speed starts from the previous one's final state (a
     /// chain over the speed axis).
     pub fn is_chained(self) -> bool {
@@ -79,7 +98,7 @@ pub struct SweepSpec {
     /// The axes; the grid is their Cartesian product, the last varying fastest.
     pub axes: Vec<Axis>,
     /// The axes that perturb a run rather than change the rig (`ensemble =
-    /// ["initial.phi", "rapier.dt"]`): the runs that differ only in them
+    /// ["rig.imbalance_angle", "rapier.dt"]`): the runs that differ only in them
     /// are one ensemble, and `shares.csv` gives the share of each phase in
     /// it (a verdict near a band edge is a statement about an ensemble).
     #[serde(skip_serializing_if = "Vec::is_empty")]
@@ -153,11 +172,7 @@ pub(super) fn parse(c: &Checker<'_>, t: &toml::Table) -> Result<SweepSpec, Scena
     // The speed axis varies fastest (it is the chain of a quasi-static sweep).
     axes.sort_by_key(|a| a.key == SPEED_KEY);
     if mode.is_chained() && !axes.iter().any(|a| a.key == SPEED_KEY) {
-        let name = if mode == SweepMode::RunUp {
-            "run-up"
-        } else {
-            "quasi-static"
-        };
+        let name = mode.name();
         return Err(c.err(
             "sweep.mode",
             format!("\"{name}\""),
@@ -182,7 +197,7 @@ pub(super) fn parse(c: &Checker<'_>, t: &toml::Table) -> Result<SweepSpec, Scena
 
 /// The `ensemble` list: axis keys, each named once.
 fn ensemble_keys(c: &Checker<'_>, v: &toml::Value) -> Result<Vec<String>, ScenarioError> {
-    let rule = "must be a list of axis keys, e.g. [\"initial.phi\", \"rapier.dt\"]";
+    let rule = "must be a list of axis keys, e.g. [\"rig.imbalance_angle\", \"rapier.dt\"]";
     let list = v
         .as_array()
         .ok_or_else(|| c.err("sweep.ensemble", v, rule))?;

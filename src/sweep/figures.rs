@@ -57,8 +57,13 @@ pub(crate) type Panels<'a> = (Vec<(String, Vec<&'a PointResult>)>, usize, usize)
 pub(crate) fn panels<'a>(grid: &Grid, results: &'a [PointResult]) -> Panels<'a> {
     let axes = &grid.spec.axes;
     let ensemble = &grid.spec.ensemble;
-    let kept: Vec<usize> = (0..axes.len() - 1)
-        .filter(|&i| !ensemble.contains(&axes[i].key))
+    // The panels' axes: the other non-ensemble axes (the last is the x axis).
+    let last = axes.len() - 1;
+    let kept: Vec<usize> = grid
+        .spec
+        .non_ensemble_axes()
+        .into_iter()
+        .filter(|&i| i != last)
         .collect();
     let mut out: Vec<(Vec<AxisValue>, Vec<&PointResult>)> = Vec::new();
     for r in results {

@@ -233,12 +233,26 @@ pub fn try_run_point(
     Ok(r)
 }
 
-/// Runs every point of `grid` in memory, in parallel, each from its
-/// scenario's initial state (a quasi-static grid's chains are not
-/// followed); results in grid order. For checks that want a grid's results
-/// without a sweep folder.
+/// Runs every point of `grid` in memory, the chains in parallel; in a
+/// chained grid (quasi-static, run-up) each point starts from the previous
+/// one's final state, as in a sweep. Results in grid order. For checks that
+/// want a grid's results without a sweep folder.
 pub fn run_in_memory(grid: &Grid) -> Vec<PointResult> {
-    grid.points.par_iter().map(|p| run_point(p, None)).collect()
+    let chained = grid.spec.mode.is_chained();
+    // The points of a chain are consecutive and in run order.
+    let chains: Vec<&[grid::Point]> = grid.points.chunk_by(|a, b| a.chain == b.chain).collect();
+    chains
+        .par_iter()
+        .flat_map_iter(|chain| {
+            let mut out: Vec<PointResult> = Vec::with_capacity(chain.len());
+            for p in chain.iter() {
+                let from = if chained { out.last() } else { None };
+                let r = run_point(p, from);
+                out.push(r);
+            }
+            out
+        })
+        .collect()
 }
 
 /// Options of a sweep.

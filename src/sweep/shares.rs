@@ -29,9 +29,7 @@ pub fn shares_csv(grid: &Grid, results: &[PointResult]) -> Option<String> {
     if spec.ensemble.is_empty() {
         return None;
     }
-    let kept: Vec<usize> = (0..spec.axes.len())
-        .filter(|&i| !spec.ensemble.contains(&spec.axes[i].key))
-        .collect();
+    let kept = spec.non_ensemble_axes();
     // Group key (the kept axes' values and the branch, as text) -> the
     // group's position in grid order and its phase counts.
     let mut groups: BTreeMap<Vec<String>, Group> = BTreeMap::new();

@@ -170,19 +170,17 @@ fn run_chain(case: &Case) -> Result<Vec<(f64, Option<Metrics>)>, String> {
     let sc = crate::run::load_text(&text, "<validate experiments>", "validate")
         .map_err(|e| e.to_string())?;
     let grid = crate::sweep::grid::expand(&sc).map_err(|e| e.to_string())?;
-    let mut prev: Option<crate::sweep::PointResult> = None;
-    let mut out = Vec::new();
-    for p in &grid.points {
-        let r = crate::sweep::run_point(p, prev.as_ref());
-        // The speed as the grid lists it (not back from rad/s).
-        let rpm = match p.values.last() {
-            Some(crate::scenario::AxisValue::Number(x)) => *x,
-            _ => f64::NAN,
-        };
-        out.push((rpm, r.metrics.clone()));
-        prev = Some(r);
-    }
-    Ok(out)
+    Ok(crate::sweep::run_in_memory(&grid)
+        .into_iter()
+        .map(|r| {
+            // The speed as the grid lists it (not back from rad/s).
+            let rpm = match r.values.last() {
+                Some(crate::scenario::AxisValue::Number(x)) => *x,
+                _ => f64::NAN,
+            };
+            (rpm, r.metrics)
+        })
+        .collect())
 }
 
 /// The chain's per-speed table (Markdown).

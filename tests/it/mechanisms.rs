@@ -438,6 +438,14 @@ sample_rate = 10000.0
     assert!((lossy / own - 0.7).abs() < 0.02, "{lossy} / {own}");
 }
 
+/// The record of a scenario given as text.
+fn run_text(text: &str) -> Memory {
+    let sc = drillsim::run::load_text(text, "mechanisms.toml", "mechanisms").unwrap();
+    let mut m = Memory::default();
+    drillsim::run::run_into(&sc, &mut m).unwrap();
+    m
+}
+
 /// The rotor's orbit radius on the rig, run up slowly from rest to `rpm` and
 /// held (no contact), averaged over the last second, with the imbalance at
 /// `angle` from the pre-bend's direction (`rig.imbalance_angle`).
@@ -446,9 +454,7 @@ fn orbit(urdf: &str, angle: f64, rpm: f64) -> (f64, Vec<drillsim::record::Sample
         "schema = 1\nmodel = \"rapier\"\nduration = 10.0\n[rig]\nurdf = \"{}/{urdf}\"\nm_b = 0.028\nimbalance_angle = {angle:?}\n[contact]\npair = \"rubber-aluminium\"\n[drive]\nramp = {{ from_rpm = 0.0, to_rpm = {rpm:?}, duration = 8.0 }}\n[rapier]\ndt = 2e-4\n[output]\nsample_rate = 200.0\ntransient = 9.0\n",
         env!("CARGO_MANIFEST_DIR")
     );
-    let sc = drillsim::run::load_text(&text, "orbit.toml", "orbit").unwrap();
-    let mut m = Memory::default();
-    drillsim::run::run_into(&sc, &mut m).unwrap();
+    let m = run_text(&text);
     assert_eq!(m.outcome, Some(Outcome::Completed));
     let tail: Vec<f64> = m
         .samples
@@ -486,10 +492,7 @@ fn at_rest(gravity: bool, secs: f64) -> Vec<f64> {
         "schema = 1\nmodel = \"rapier\"\nduration = {secs:?}\n[rig]\nurdf = \"{}/models/lab-rig-calibrated.urdf\"\n[contact]\npair = \"rubber-aluminium\"\n[drive]\nspeed_rpm = 0.0\n[rapier]\ngravity = {gravity}\n[output]\nsample_rate = 100.0\n",
         env!("CARGO_MANIFEST_DIR")
     );
-    let sc = drillsim::run::load_text(&text, "rest.toml", "rest").unwrap();
-    let mut m = Memory::default();
-    drillsim::run::run_into(&sc, &mut m).unwrap();
-    m.samples.iter().map(|s| s.rho).collect()
+    run_text(&text).samples.iter().map(|s| s.rho).collect()
 }
 
 /// A rig with a pre-bent rod starts at rest in its equilibrium, not
