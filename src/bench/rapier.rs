@@ -35,7 +35,14 @@ pub struct StepCost {
 /// 73.8 rpm; with `contact` the rotor is pushed outward (a radial 5 N at
 /// its centre) so that it rolls and slides on the wall throughout.
 pub fn step_cost(segments: usize, contact: bool, dt: f64, steps: usize, reps: usize) -> StepCost {
-    let per_step = step_cost_with(segments, contact, dt, steps, reps, MassMatrixAssembly::Tree);
+    let per_step = step_cost_with(
+        segments,
+        contact,
+        dt,
+        steps,
+        reps,
+        MassMatrixAssembly::TreeRefined,
+    );
     let per_step_dense = step_cost_with(
         segments,
         contact,
@@ -535,7 +542,8 @@ pub fn against_mujoco(reps: usize) -> Result<String, String> {
             });
             for contact in [false, true] {
                 let steps = if n >= 32 { 1000 } else { 2000 };
-                let ours = step_cost_with(n, contact, dt, steps, reps, MassMatrixAssembly::Tree);
+                let ours =
+                    step_cost_with(n, contact, dt, steps, reps, MassMatrixAssembly::TreeRefined);
                 let key = if contact { "contact" } else { "free" };
                 let theirs = row
                     .and_then(|r| r[format!("{key}_per_step")].as_f64())

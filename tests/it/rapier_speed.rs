@@ -237,6 +237,75 @@ fn tree_assembly_equals_the_dense_one_on_random_trees() {
     assert!(coriolis > 1e-3, "{coriolis}");
 }
 
+/// `MassMatrixAssembly::TreeRefined` against `Tree`: the plain matrix, and
+/// the free accelerations (solved by refinement on the plain matrix's
+/// factorization, the Coriolis and gyroscopic products along the tree,
+/// against one solve with the full matrix), relative to their largest
+/// magnitude; with the velocities up to 5 rad/s and dt up to 1e-2 some
+/// cases do not converge and fall back to the full matrix.
+/// The third number is how much the Coriolis and gyroscopic terms weigh in
+/// the accelerations: |(A_acc - A) a| / |A a| (a solve without them would be
+/// off by about that much).
+fn refined_difference(tree: &mut Tree, dt: f64, chain: bool) -> (f64, f64, f64) {
+    let (mb, _) = tree.joints.get_mut(tree.handle).expect("multibody");
+    mb.update_mass_matrix_with(dt, &tree.bodies, MassMatrixAssembly::Tree);
+    let m_tree = mb.augmented_mass().clone();
+    let acc_tree = mb.acc_augmented_mass().clone();
+    mb.update_acceleration(dt, &tree.bodies);
+    let a_tree = mb.free_accelerations().clone();
+    // The matrices hold the kinematic dofs last: a chain's first dof (its
+    // kinematic drive) moves to the end.
+    let mut a_r = a_tree.clone();
+    if chain {
+        let n = a_r.len();
+        for i in 0..n - 1 {
+            a_r[i] = a_tree[i + 1];
+        }
+        a_r[n - 1] = a_tree[0];
+    }
+    let coriolis = ((&acc_tree - &m_tree) * &a_r).amax() / (&m_tree * &a_r).amax();
+    mb.update_mass_matrix_with(dt, &tree.bodies, MassMatrixAssembly::TreeRefined);
+    let m_refined = mb.augmented_mass().clone();
+    assert_eq!(mb.acc_augmented_mass().nrows(), 0);
+    mb.update_acceleration(dt, &tree.bodies);
+    let a_refined = mb.free_accelerations().clone();
+    let n = m_tree.nrows();
+    let mut worst_m: f64 = 0.0;
+    for i in 0..n {
+        for j in 0..n {
+            let scale = (m_tree[(i, i)] * m_tree[(j, j)]).sqrt();
+            if scale > 0.0 {
+                worst_m = worst_m.max((m_refined[(i, j)] - m_tree[(i, j)]).abs() / scale);
+            }
+        }
+    }
+    let scale = a_tree.amax();
+    assert!(scale > 0.0);
+    ((a_refined - &a_tree).amax() / scale, worst_m, coriolis)
+}
+
+#[test]
+fn refined_accelerations_equal_the_full_solve_on_random_chains_and_trees() {
+    let mut worst: (f64, f64, f64) = (0.0, 0.0, 0.0);
+    for seed in 300..360 {
+        let chain = seed % 3 != 0;
+        let links = 2 + (seed as usize * 7) % 24;
+        let mut tree = random_tree(seed, links, chain, !chain && seed % 2 == 0);
+        let dt = [1e-4, 1e-3, 1e-2][seed as usize % 3];
+        let (a, m, c) = refined_difference(&mut tree, dt, chain);
+        assert!(
+            a < 1e-10 && m < 1e-12,
+            "seed {seed}: {links} links, dt {dt:e}: accelerations {a:e}, matrix {m:e}"
+        );
+        worst = (worst.0.max(a), worst.1.max(m), worst.2.max(c));
+    }
+    eprintln!(
+        "refined: accelerations {:.2e}, matrix {:.2e}; Coriolis terms weigh up to {:.2e}",
+        worst.0, worst.1, worst.2
+    );
+    assert!(worst.2 > 1e-3, "{}", worst.2);
+}
+
 /// Independent of both assemblies: at dt = 0 the augmented mass is the mass
 /// matrix M, and v^T M v / 2 is the bodies' kinetic energy.
 #[test]
