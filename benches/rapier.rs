@@ -3,9 +3,6 @@
 fn main() {
     let (costs, impacts) = drillsim::bench::rapier::suite(3);
     print!("{}", drillsim::bench::rapier::report(&costs, &impacts));
-    let acc: Vec<_> = [1e-4, 2e-4]
-        .iter()
-        .map(|&dt| drillsim::bench::rapier::accuracy(dt))
-        .collect();
+    let acc = drillsim::bench::rapier::accuracy_suite();
     print!("{}", drillsim::bench::rapier::accuracy_report(&acc));
 }

@@ -374,11 +374,10 @@ pub fn bench(
     if engine != "rom" {
         let (costs, impacts) = bench::rapier::suite_reporting(reps.clamp(1, 3), mode);
         print!("{}", bench::rapier::report(&costs, &impacts));
-        let acc: Vec<_> = [1e-4, 2e-4]
-            .iter()
-            .map(|&dt| bench::rapier::accuracy(dt))
-            .collect();
-        print!("{}", bench::rapier::accuracy_report(&acc));
+        print!(
+            "{}",
+            bench::rapier::accuracy_report(&bench::rapier::accuracy_suite())
+        );
     }
     if engine != "rapier" {
         print!(

@@ -467,8 +467,17 @@ pub fn impact(dt: f64, speed: f64) -> Impact {
 pub fn impact_on(chain: &Chain, dt: f64, speed: f64) -> Impact {
     let settings = RapierSettings {
         dt,
-        gravity: false,
         ..RapierSettings::default()
+    };
+    impact_at(chain, settings, speed)
+}
+
+/// [`impact_on`] at the given settings (gravity off whatever they say).
+pub fn impact_at(chain: &Chain, settings: RapierSettings, speed: f64) -> Impact {
+    let dt = settings.dt;
+    let settings = RapierSettings {
+        gravity: false,
+        ..settings
     };
     let law = chain.contact_law(
         0.0,

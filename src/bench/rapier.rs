@@ -182,6 +182,8 @@ pub fn report(costs: &[StepCost], impacts: &[Impact]) -> String {
 pub struct Accuracy {
     /// Time step \[s\].
     pub dt: f64,
+    /// The joint springs' implicitness (`RapierSettings::spring_implicitness`).
+    pub spring_implicitness: f64,
     /// Static lateral stiffness at the disc over the cantilever's 3EI/L^3,
     /// minus one (settled at dt = 1e-3: a static figure).
     pub lateral_stiffness_error: f64,
@@ -217,17 +219,24 @@ fn law_of(rig: &Rig, mu_s: f64, mu_k: f64) -> ContactLaw {
     }
 }
 
-fn settings_of(dt: f64, gravity: bool) -> RapierSettings {
+/// The settings an accuracy figure is taken at: the time step and the
+/// springs' implicitness (everything else default).
+pub fn stepping(dt: f64, spring_implicitness: f64) -> RapierSettings {
     RapierSettings {
         dt,
-        gravity,
+        spring_implicitness,
         ..RapierSettings::default()
     }
 }
 
+fn settings_of(base: RapierSettings, gravity: bool) -> RapierSettings {
+    RapierSettings { gravity, ..base }
+}
+
 /// Lateral tip stiffness of the damped rod under 0.1 N at the disc centre,
 /// settled (no gravity) \[N/m\].
-fn settled_lateral_stiffness(dt: f64) -> f64 {
+fn settled_lateral_stiffness(base: RapierSettings) -> f64 {
+    let dt = base.dt;
     let mut rig = quiet_rig();
     rig.rod.bending_damping = 2.0;
     rig.rod.torsion_damping = 0.1;
@@ -235,7 +244,7 @@ fn settled_lateral_stiffness(dt: f64) -> f64 {
         &chain_of(&rig),
         law_of(&rig, 0.0, 0.0),
         Drive::constant_speed(0.0),
-        settings_of(dt, false),
+        settings_of(base, false),
     );
     let f = 0.1;
     let c0 = sim.rotor_centre();
@@ -256,7 +265,8 @@ fn settled_lateral_stiffness(dt: f64) -> f64 {
 
 /// The rotor pressed on the wall along +x with 10 N (no gravity, top held,
 /// damped rod), settled for 3 s.
-fn pressed(mu_s: f64, mu_k: f64, dt: f64) -> RigSim {
+fn pressed(mu_s: f64, mu_k: f64, base: RapierSettings) -> RigSim {
+    let dt = base.dt;
     let mut rig = quiet_rig();
     rig.rod.bending_damping = 2.0;
     rig.rod.torsion_damping = 0.5;
@@ -264,7 +274,7 @@ fn pressed(mu_s: f64, mu_k: f64, dt: f64) -> RigSim {
         &chain_of(&rig),
         law_of(&rig, mu_s, mu_k),
         Drive::constant_speed(0.0),
-        settings_of(dt, false),
+        settings_of(base, false),
     );
     sim.displace_rotor(rig.clearance() - 1e-4, 0.0);
     let c = sim.rotor_centre();
@@ -276,9 +286,9 @@ fn pressed(mu_s: f64, mu_k: f64, dt: f64) -> RigSim {
 }
 
 /// Wall stiffness of the pressed rotor over K_p, minus one.
-fn contact_stiffness_error(dt: f64) -> f64 {
+fn contact_stiffness_error(base: RapierSettings) -> f64 {
     let rig = quiet_rig();
-    let mut sim = pressed(0.0, 0.0, dt);
+    let mut sim = pressed(0.0, 0.0, base);
     let s = sim.sample();
     let pen = -sim.rim().gap;
     let rod = chain_of(&rig).lateral_stiffness() * s.x;
@@ -286,9 +296,10 @@ fn contact_stiffness_error(dt: f64) -> f64 {
 }
 
 /// Largest slip speed of the pressed rotor under 0.9 mu_s N at the rim for 0.5 s.
-pub fn stick_creep(dt: f64) -> f64 {
+pub fn stick_creep(base: RapierSettings) -> f64 {
+    let dt = base.dt;
     let (mu_s, mu_k) = (0.36, 0.3);
-    let mut sim = pressed(mu_s, mu_k, dt);
+    let mut sim = pressed(mu_s, mu_k, base);
     let n0 = sim.contact_forces().normal;
     let mut creep: f64 = 0.0;
     for _ in 0..((0.5 / dt) as usize) {
@@ -309,13 +320,14 @@ pub fn stick_creep(dt: f64) -> f64 {
 
 /// Whirl over spin of the rotor rolling on the wall (pushed out with 20 N,
 /// top at 3 rad/s), over -d/(D-d), minus one.
-pub fn rolling_ratio_error(dt: f64) -> f64 {
+pub fn rolling_ratio_error(base: RapierSettings) -> f64 {
+    let dt = base.dt;
     let rig = quiet_rig();
     let mut sim = RigSim::new(
         &chain_of(&rig),
         law_of(&rig, 1.5, 1.5),
         Drive::constant_speed(3.0),
-        settings_of(dt, false),
+        settings_of(base, false),
     );
     sim.displace_rotor(rig.clearance() - 1e-4, 0.0);
     let (settle, total) = ((0.5 / dt) as usize, (1.5 / dt) as usize);
@@ -369,13 +381,14 @@ fn damping_ratio(t: &[f64], x: &[f64]) -> f64 {
 
 /// Numerical damping ratio of the first lateral mode: the undamped rod
 /// swinging freely under gravity for 4 s from a 5 mm deflection.
-fn lateral_damping(dt: f64) -> f64 {
+pub fn lateral_damping(base: RapierSettings) -> f64 {
+    let dt = base.dt;
     let rig = quiet_rig();
     let mut sim = RigSim::new(
         &chain_of(&rig),
         law_of(&rig, 0.0, 0.0),
         Drive::Torque(0.0),
-        settings_of(dt, true),
+        settings_of(base, true),
     );
     sim.displace_rotor(0.005, 0.0);
     let (mut t, mut x) = (Vec::new(), Vec::new());
@@ -389,13 +402,14 @@ fn lateral_damping(dt: f64) -> f64 {
 
 /// Numerical damping ratio of the first torsional mode: the undamped rod,
 /// top held, twisted by a one-step torque impulse and left for 1.5 s.
-fn torsional_damping(dt: f64) -> f64 {
+pub fn torsional_damping(base: RapierSettings) -> f64 {
+    let dt = base.dt;
     let rig = quiet_rig();
     let mut sim = RigSim::new(
         &chain_of(&rig),
         law_of(&rig, 0.0, 0.0),
         Drive::constant_speed(0.0),
-        settings_of(dt, true),
+        settings_of(base, true),
     );
     sim.add_rotor_torque(Vector::new(0.0, 0.0, 0.02 * 1e-4 / dt));
     let (mut t, mut a) = (Vec::new(), Vec::new());
@@ -410,22 +424,44 @@ fn torsional_damping(dt: f64) -> f64 {
     damping_ratio(&t, &a)
 }
 
-/// The accuracy figures at time step `dt`.
-pub fn accuracy(dt: f64) -> Accuracy {
+/// The accuracy figures at time step `dt` and the springs' implicitness
+/// `spring_implicitness` (1: Rapier's backward Euler, the default).
+pub fn accuracy(dt: f64, spring_implicitness: f64) -> Accuracy {
     let rig = quiet_rig();
-    let i = impact(dt, 0.2);
+    let base = stepping(dt, spring_implicitness);
+    let i = impact_with(base, 0.2);
     Accuracy {
         dt,
-        lateral_stiffness_error: settled_lateral_stiffness(1e-3) / rig.lateral_stiffness() - 1.0,
-        contact_stiffness_error: contact_stiffness_error(dt),
+        spring_implicitness,
+        lateral_stiffness_error: settled_lateral_stiffness(stepping(1e-3, spring_implicitness))
+            / rig.lateral_stiffness()
+            - 1.0,
+        contact_stiffness_error: contact_stiffness_error(base),
         impact_duration_error: i.duration / i.expected - 1.0,
         restitution: i.restitution,
         restitution_small_dt: impact(2.5e-5, 0.2).restitution,
-        rolling_ratio_error: rolling_ratio_error(dt),
-        stick_creep: stick_creep(dt),
-        lateral_damping: lateral_damping(dt),
-        torsional_damping: torsional_damping(dt),
+        rolling_ratio_error: rolling_ratio_error(base),
+        stick_creep: stick_creep(base),
+        lateral_damping: lateral_damping(base),
+        torsional_damping: torsional_damping(base),
     }
+}
+
+/// [`impact`] of the lab rig without its imbalance at the given settings.
+fn impact_with(base: RapierSettings, speed: f64) -> Impact {
+    let mut rig = Rig::lab();
+    rig.imbalance.mass = 0.0;
+    crate::reduce::impact_at(&chain_of(&rig), base, speed)
+}
+
+/// The accuracy figures of the benchmark: at dt = 1e-4 and 2e-4 with
+/// Rapier's backward-Euler springs, and at 2e-4 with the springs half
+/// implicit (their numerical damping that of 1e-4).
+pub fn accuracy_suite() -> Vec<Accuracy> {
+    [(1e-4, 1.0), (2e-4, 1.0), (2e-4, 0.5)]
+        .iter()
+        .map(|&(dt, beta)| accuracy(dt, beta))
+        .collect()
 }
 
 /// The accuracy figures as a text table, with the targets.
@@ -433,12 +469,13 @@ pub fn accuracy_report(acc: &[Accuracy]) -> String {
     let mut s = String::from(
         "accuracy (lab rig, N = 8; target at dt = 1e-4: stiffness as before, impact within 2 %, \
          restitution within 0.01 of dt = 2.5e-5, rolling within 0.5 %, creep < 1e-6 m/s)\n  \
-         dt [s]   lateral K [%]  contact K [%]  impact [%]  COR    COR(2.5e-5)  rolling [%]  creep [m/s]  zeta lateral  zeta torsion\n",
+         dt [s]   beta  lateral K [%]  contact K [%]  impact [%]  COR    COR(2.5e-5)  rolling [%]  creep [m/s]  zeta lateral  zeta torsion\n",
     );
     for a in acc {
         s += &format!(
-            "  {:<7.1e}  {:>13.3}  {:>13.3}  {:>10.2}  {:>5.3}  {:>11.3}  {:>11.3}  {:>11.1e}  {:>12.2e}  {:>12.2e}\n",
+            "  {:<7.1e}  {:>4.2}  {:>13.3}  {:>13.3}  {:>10.2}  {:>5.3}  {:>11.3}  {:>11.3}  {:>11.1e}  {:>12.2e}  {:>12.2e}\n",
             a.dt,
+            a.spring_implicitness,
             100.0 * a.lateral_stiffness_error,
             100.0 * a.contact_stiffness_error,
             100.0 * a.impact_duration_error,
@@ -562,9 +599,9 @@ pub fn against_mujoco(reps: usize) -> Result<String, String> {
                 let get = |k: &str| row.and_then(|r| r[k].as_f64()).unwrap_or(f64::NAN);
                 accuracy += &format!(
                     "  {dt:<7.1e}  {:>15.1e}  {:>13.1e}  {:>18.3}  {:>16.3}\n",
-                    stick_creep(dt),
+                    stick_creep(stepping(dt, 1.0)),
                     get("stick_creep"),
-                    100.0 * rolling_ratio_error(dt),
+                    100.0 * rolling_ratio_error(stepping(dt, 1.0)),
                     100.0 * get("rolling_ratio_error")
                 );
             }

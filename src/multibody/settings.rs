@@ -18,6 +18,12 @@ pub struct RapierSettings {
     /// Fraction of the backward-Euler numerical damping of the contact
     /// spring that is kept (0 < x <= 1; 1 is Rapier's plain soft contact).
     pub contact_numerical_damping: f64,
+    /// How implicit the joint springs are, beta in [0.5, 1]: the spring force
+    /// is taken at `q + beta h v+` (h the substep). Rapier's backward Euler is
+    /// 1, which damps a mode of frequency omega by a ratio of about
+    /// `beta omega h / 2`; beta < 1 is a joint damping of `-(1 - beta) k h` on
+    /// each spring (stable for every stiffness from beta > 1/3 on).
+    pub spring_implicitness: f64,
 }
 
 impl Default for RapierSettings {
@@ -30,6 +36,7 @@ impl Default for RapierSettings {
             gravity: true,
             frame_rate: 60.0,
             contact_numerical_damping: 0.02,
+            spring_implicitness: 1.0,
         }
     }
 }

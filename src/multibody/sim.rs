@@ -154,7 +154,16 @@ fn insert_joints(
 
 /// Sets the joint springs and damping of the chain (replacing Rapier's
 /// default 0.1 per DOF); returns the drive joint's degree of freedom.
-fn set_springs(world: &mut PhysicsWorld, chain: &Chain, joints: &[MultibodyJointHandle]) -> usize {
+fn set_springs(
+    world: &mut PhysicsWorld,
+    chain: &Chain,
+    joints: &[MultibodyJointHandle],
+    settings: &RapierSettings,
+) -> usize {
+    // Rapier's springs are backward Euler (force at q + h v+); a joint
+    // damping of -(1 - beta) k h moves that to q + beta h v+.
+    let step = settings.dt / settings.substeps.max(1) as f64;
+    let less_implicit = 1.0 - settings.spring_implicitness;
     // Springs and damping (replacing Rapier's default 0.1 per DOF).
     let mut drive_dof = 0;
     {
@@ -182,7 +191,7 @@ fn set_springs(world: &mut PhysicsWorld, chain: &Chain, joints: &[MultibodyJoint
                     link.joint.set_spring(3 + k, stiffness[k], rest[k]);
                 }
                 for (k, c) in damping.iter().enumerate() {
-                    mb.damping_mut()[a + k] = *c;
+                    mb.damping_mut()[a + k] = *c - less_implicit * stiffness[k] * step;
                 }
             }
         }
@@ -237,7 +246,7 @@ impl RigSim {
             &mut world.bodies,
         );
         let joints = insert_joints(&mut world, chain, &bodies, ground, &drive);
-        let drive_dof = set_springs(&mut world, chain, &joints);
+        let drive_dof = set_springs(&mut world, chain, &joints, &settings);
         if let Drive::Torque(tq) = drive {
             world.bodies[bodies[0]].add_torque(drive_axis(chain) * tq, true);
         }

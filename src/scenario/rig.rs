@@ -50,6 +50,7 @@ pub(super) struct RawRapier {
     pub(super) stick_speed: Option<f64>,
     pub(super) gravity: Option<bool>,
     pub(super) contact_numerical_damping: Option<f64>,
+    pub(super) spring_implicitness: Option<f64>,
 }
 
 /// What a scenario's `[rig]` table asks for, checked but not yet read.
@@ -326,7 +327,16 @@ fn settings(c: &Checker<'_>, rr: Option<&RawRapier>) -> Result<RapierSettings, S
         frame_rate: d.frame_rate,
         contact_numerical_damping: get(|x| x.contact_numerical_damping)
             .unwrap_or(d.contact_numerical_damping),
+        spring_implicitness: get(|x| x.spring_implicitness).unwrap_or(d.spring_implicitness),
     };
+    let b = settings.spring_implicitness;
+    if !(0.5..=1.0).contains(&b) {
+        return Err(c.err(
+            "rapier.spring_implicitness",
+            b,
+            "must be in [0.5, 1]: the joint springs' force is taken at q + beta dt v (1: backward Euler, Rapier's; 0.5 halves its numerical damping)",
+        ));
+    }
     let x = settings.contact_numerical_damping;
     if !(x > 0.0 && x <= 1.0) {
         return Err(c.err(
@@ -516,6 +526,9 @@ mod tests {
         assert_eq!(e.key, "rapier.dt");
         let e = refused(&rapier("[rapier]\ncontact_numerical_damping = 0.0"));
         assert_eq!(e.key, "rapier.contact_numerical_damping");
+        let e = refused(&rapier("[rapier]\nspring_implicitness = 0.3"));
+        assert_eq!(e.key, "rapier.spring_implicitness");
+        assert!(e.rule.contains("[0.5, 1]"), "{e}");
         let e = refused(&rapier("[rapier]\nsubsteps = 65"));
         assert_eq!(e.key, "rapier.substeps");
         let p = super::super::parse(

@@ -577,3 +577,29 @@ fn a_state_of_another_rig_is_refused() {
     let err = sim.set_state(&s).unwrap_err();
     assert!(err.contains("joints"), "{err}");
 }
+
+/// The joint springs' numerical damping follows backward Euler's
+/// zeta = beta omega h / 2 (the amplification of one step is
+/// 1 / sqrt(1 + beta (omega h)^2)): doubling dt doubles it, and half-implicit
+/// springs (beta = 0.5) at 2e-4 damp the first lateral and torsional modes
+/// as backward Euler does at 1e-4. Measured on free decays of the undamped
+/// rod, each mode against the same mode at the other settings.
+#[test]
+fn spring_implicitness_scales_the_numerical_damping_as_backward_euler_predicts() {
+    use drillsim::bench::rapier::{lateral_damping, stepping, torsional_damping};
+    for (mode, zeta) in [
+        ("lateral", lateral_damping as fn(RapierSettings) -> f64),
+        ("torsional", torsional_damping),
+    ] {
+        let base = zeta(stepping(1e-4, 1.0));
+        let doubled = zeta(stepping(2e-4, 1.0)) / base;
+        let half_implicit = zeta(stepping(2e-4, 0.5)) / base;
+        eprintln!("{mode}: zeta {base:.3e} at 1e-4; x {doubled:.3} at 2e-4; x {half_implicit:.3} at 2e-4, beta 0.5");
+        assert!(base > 0.0 && base < 1e-2, "{mode}: {base}");
+        assert!((doubled - 2.0).abs() < 0.05, "{mode}: {doubled}");
+        assert!(
+            (half_implicit - 1.0).abs() < 0.03,
+            "{mode}: {half_implicit}"
+        );
+    }
+}
