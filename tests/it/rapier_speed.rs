@@ -334,3 +334,60 @@ fn mass_matrix_gives_the_kinetic_energy() {
         );
     }
 }
+
+/// The patched pipeline skips the forward kinematics at the start of a step
+/// when nothing it reads changed since the last step ended: random chains
+/// stepped 200 times with the skip and without it (`set_reuse_kinematics
+/// (false)`, the published pipeline) end bit for bit alike, also when the
+/// joint coordinates are changed between two steps without running the
+/// forward kinematics (the skip must see it).
+#[test]
+fn reused_kinematics_step_as_the_published_pipeline() {
+    for seed in 400..408 {
+        let run = |reuse: bool, nudge: bool| -> Vec<u64> {
+            let tree = random_tree(seed, 2 + seed as usize % 7, true, false);
+            let mut world = PhysicsWorld::new();
+            world.gravity = Vector::new(0.0, 0.0, -9.81);
+            world.integration_parameters.dt = 1e-3;
+            world.bodies = tree.bodies;
+            world.multibody_joints = tree.joints;
+            let mut bits = Vec::new();
+            for k in 0..200 {
+                let (mb, _) = world
+                    .multibody_joints
+                    .get_mut(tree.handle)
+                    .expect("multibody");
+                if k == 0 {
+                    mb.set_reuse_kinematics(reuse);
+                }
+                if nudge && k == 100 {
+                    let shift = vec![0.01; mb.ndofs()];
+                    mb.apply_displacements(&shift);
+                }
+                world.step();
+            }
+            let (mb, _) = world.multibody_joints.get(tree.handle).expect("multibody");
+            for link in mb.links() {
+                bits.extend(link.joint.coords().iter().map(|c| c.to_bits()));
+                let p = world.bodies[link.rigid_body_handle()]
+                    .position()
+                    .translation;
+                bits.extend([p.x, p.y, p.z].map(f64::to_bits));
+            }
+            assert!(bits.iter().all(|b| f64::from_bits(*b).is_finite()));
+            bits
+        };
+        for nudge in [false, true] {
+            assert_eq!(
+                run(true, nudge),
+                run(false, nudge),
+                "seed {seed}, nudge {nudge}"
+            );
+        }
+        assert_ne!(
+            run(true, false),
+            run(true, true),
+            "seed {seed}: the nudge moved nothing"
+        );
+    }
+}
