@@ -16,6 +16,8 @@ pub mod legend;
 pub mod overlay;
 pub mod run;
 
+use plotters::coord::Shift;
+use plotters::prelude::{BitMapBackend, DrawingArea, IntoFont, TextStyle};
 use plotters::style::RGBColor;
 use std::path::{Path, PathBuf};
 
@@ -74,5 +76,55 @@ pub fn label_colour(label: &str, mix_index: usize) -> RGBColor {
             ];
             MIX[mix_index % MIX.len()]
         }
+    }
+}
+
+/// The title's font size: 19, or smaller (down to 11) where a long sweep
+/// name would run off a figure `width` wide.
+pub(crate) fn title_size(
+    area: &DrawingArea<BitMapBackend<'_>, Shift>,
+    title: &str,
+    width: u32,
+) -> f64 {
+    let mut size = 19.0;
+    while size > 11.0 {
+        let fits = area
+            .estimate_text_size(title, &TextStyle::from((FAMILY, size).into_font()))
+            .map(|(tw, _)| tw + 20 <= width)
+            .unwrap_or(true);
+        if fits {
+            break;
+        }
+        size -= 1.0;
+    }
+    size
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plotters::prelude::IntoDrawingArea;
+
+    /// A long sweep name shrinks the title until its estimated width fits
+    /// the figure; a short one keeps the full size.
+    #[test]
+    fn long_titles_shrink_to_fit_the_figure() {
+        init_font();
+        let dir = std::env::temp_dir().join(format!("drillsim-title-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        let path = dir.join("t.png");
+        let area = BitMapBackend::new(&path, (720, 40)).into_drawing_area();
+        let long = "sweep-fig-4.3a-rig-quasi-static-contact-damping: characteristic diagram (rho once per revolution)";
+        let size = title_size(&area, long, 720);
+        let (w, _) = area
+            .estimate_text_size(long, &TextStyle::from((FAMILY, size).into_font()))
+            .expect("estimate");
+        assert!(size < 19.0 && w + 20 <= 720, "size {size}, width {w}");
+        assert_eq!(
+            title_size(&area, "sweep: characteristic diagram", 720),
+            19.0
+        );
+        drop(area);
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }
