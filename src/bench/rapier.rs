@@ -429,7 +429,7 @@ pub fn torsional_damping(base: RapierSettings) -> f64 {
 pub fn accuracy(dt: f64, spring_implicitness: f64) -> Accuracy {
     let rig = quiet_rig();
     let base = stepping(dt, spring_implicitness);
-    let i = impact_with(base, 0.2);
+    let i = crate::reduce::impact_at(&chain_of(&rig), base, 0.2);
     Accuracy {
         dt,
         spring_implicitness,
@@ -445,13 +445,6 @@ pub fn accuracy(dt: f64, spring_implicitness: f64) -> Accuracy {
         lateral_damping: lateral_damping(base),
         torsional_damping: torsional_damping(base),
     }
-}
-
-/// [`impact`] of the lab rig without its imbalance at the given settings.
-fn impact_with(base: RapierSettings, speed: f64) -> Impact {
-    let mut rig = Rig::lab();
-    rig.imbalance.mass = 0.0;
-    crate::reduce::impact_at(&chain_of(&rig), base, speed)
 }
 
 /// The accuracy figures of the benchmark: at dt = 1e-4 and 2e-4 with

@@ -26,6 +26,13 @@ pub struct RapierSettings {
     pub spring_implicitness: f64,
 }
 
+impl RapierSettings {
+    /// The substep Rapier integrates with: `dt / substeps` \[s\].
+    pub fn substep(&self) -> f64 {
+        self.dt / self.substeps.max(1) as f64
+    }
+}
+
 impl Default for RapierSettings {
     fn default() -> Self {
         Self {

@@ -162,7 +162,7 @@ fn set_springs(
 ) -> usize {
     // Rapier's springs are backward Euler (force at q + h v+); a joint
     // damping of -(1 - beta) k h moves that to q + beta h v+.
-    let step = settings.dt / settings.substeps.max(1) as f64;
+    let step = settings.substep();
     let less_implicit = 1.0 - settings.spring_implicitness;
     // Springs and damping (replacing Rapier's default 0.1 per DOF).
     let mut drive_dof = 0;
@@ -470,7 +470,7 @@ impl RigSim {
         // numerical damping h K_p (COR 0.88 at dt = 1e-4). Remove all but the
         // kept fraction of it, which leaves the contact spring integrated
         // nearly symplectically (COR independent of dt, see `bench`).
-        let h = dt / self.settings.substeps.max(1) as f64;
+        let h = self.settings.substep();
         let physical = self
             .restitution_zeta
             .unwrap_or_else(|| self.law.c_p / (2.0 * (self.law.k_p * r).sqrt()));
