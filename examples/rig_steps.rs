@@ -1,7 +1,8 @@
 //! Steps the lab rig a given number of times, for instruction counts
 //! (`valgrind --tool=callgrind target/release/examples/rig_steps 8 contact
 //! tree 2000`): segments, `free` or `contact` (rotor pushed on the wall with
-//! 5 N), `refined`, `tree` or `dense` mass-matrix assembly, steps, and optionally dt.
+//! 5 N), `articulated`, `refined`, `tree` or `dense` mass-matrix assembly, steps, and
+//! optionally dt.
 use drillsim::bench::rapier::step_cost_with;
 use rapier3d_f64::prelude::MassMatrixAssembly;
 
@@ -13,7 +14,8 @@ fn main() {
     let assembly = match arg(3, "tree").as_str() {
         "dense" => MassMatrixAssembly::Dense,
         "tree" => MassMatrixAssembly::Tree,
-        _ => MassMatrixAssembly::TreeRefined,
+        "refined" => MassMatrixAssembly::TreeRefined,
+        _ => MassMatrixAssembly::Articulated,
     };
     let steps: usize = arg(4, "2000").parse().expect("steps");
     let dt: f64 = arg(5, "1e-4").parse().expect("dt");

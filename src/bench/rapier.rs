@@ -41,7 +41,7 @@ pub fn step_cost(segments: usize, contact: bool, dt: f64, steps: usize, reps: us
         dt,
         steps,
         reps,
-        MassMatrixAssembly::TreeRefined,
+        MassMatrixAssembly::Articulated,
     );
     let per_step_dense = step_cost_with(
         segments,
@@ -573,7 +573,7 @@ pub fn against_mujoco(reps: usize) -> Result<String, String> {
             for contact in [false, true] {
                 let steps = if n >= 32 { 1000 } else { 2000 };
                 let ours =
-                    step_cost_with(n, contact, dt, steps, reps, MassMatrixAssembly::TreeRefined);
+                    step_cost_with(n, contact, dt, steps, reps, MassMatrixAssembly::Articulated);
                 let key = if contact { "contact" } else { "free" };
                 let theirs = row
                     .and_then(|r| r[format!("{key}_per_step")].as_f64())

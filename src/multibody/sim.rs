@@ -402,36 +402,27 @@ impl RigSim {
             .expect("rotor joint");
         let fallback = self.chain.bodies[self.chain.rotor.body].mass;
         let ndofs = mb.ndofs();
-        if mb.augmented_mass().nrows() != ndofs {
-            // Before the first step the factorization does not exist yet.
-            return fallback;
-        }
         let com = self.com(self.chain.rotor.body);
         let jac = mb.body_jacobian(link_id);
         let torque = (point - com).cross(n);
         let f = [n.x, n.y, n.z, torque.x, torque.y, torque.z];
-        // The factorization is over the non-kinematic dofs, in their order.
-        let kinematic: usize = mb
-            .links()
-            .filter(|l| l.joint.kinematic)
-            .map(|l| l.joint.ndofs())
-            .sum();
-        let nred = ndofs - kinematic;
         let (jr, x) = (&mut scratch.0, &mut scratch.1);
-        if jr.len() != nred {
-            *jr = nalgebra::DVector::zeros(nred);
-            *x = nalgebra::DVector::zeros(nred);
+        if jr.len() != ndofs {
+            *jr = nalgebra::DVector::zeros(ndofs);
+            *x = nalgebra::DVector::zeros(ndofs);
         }
-        let mut k = 0;
+        // The solve is over the non-kinematic dofs (it zeroes the kinematic
+        // ones' entries): their generalized direction is zero.
+        jr.fill(0.0);
         for link in mb.links().filter(|l| !l.joint.kinematic) {
             let a = link.assembly_id();
             for c in a..a + link.joint.ndofs() {
-                jr[k] = (0..6).map(|r| jac[(r, c)] * f[r]).sum();
-                k += 1;
+                jr[c] = (0..6).map(|r| jac[(r, c)] * f[r]).sum();
             }
         }
         x.copy_from(jr);
-        if !mb.inv_augmented_mass().solve_mut(x) {
+        if !mb.solve_augmented_mass(x) {
+            // Before the first step the factorization does not exist yet.
             return fallback;
         }
         let inv = jr.dot(x);
@@ -442,10 +433,11 @@ impl RigSim {
         }
     }
 
-    /// How Rapier assembles the multibody's mass matrices: its tree
-    /// assembly (the default of the vendored crate), or its original dense
-    /// sum over the links, the same matrices up to rounding at
-    /// O(links x ndofs^2) (for before/after benchmarks).
+    /// How Rapier factorizes the multibody's mass matrix: along the tree as
+    /// articulated-body inertias, without a dense matrix (the default of the
+    /// vendored crate), by its tree assembly and LU, or by its original dense
+    /// sum over the links at O(links x ndofs^2); the same solves up to
+    /// rounding (for before/after benchmarks).
     pub fn set_mass_matrix_assembly(&mut self, assembly: MassMatrixAssembly) {
         let (mb, _) = self
             .world

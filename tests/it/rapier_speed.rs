@@ -246,7 +246,12 @@ fn tree_assembly_equals_the_dense_one_on_random_trees() {
 /// The third number is how much the Coriolis and gyroscopic terms weigh in
 /// the accelerations: |(A_acc - A) a| / |A a| (a solve without them would be
 /// off by about that much).
-fn refined_difference(tree: &mut Tree, dt: f64, chain: bool) -> (f64, f64, f64) {
+fn refined_difference(
+    tree: &mut Tree,
+    dt: f64,
+    chain: bool,
+    mode: MassMatrixAssembly,
+) -> (f64, f64, f64) {
     let (mb, _) = tree.joints.get_mut(tree.handle).expect("multibody");
     mb.update_mass_matrix_with(dt, &tree.bodies, MassMatrixAssembly::Tree);
     let m_tree = mb.augmented_mass().clone();
@@ -264,12 +269,14 @@ fn refined_difference(tree: &mut Tree, dt: f64, chain: bool) -> (f64, f64, f64) 
         a_r[n - 1] = a_tree[0];
     }
     let coriolis = ((&acc_tree - &m_tree) * &a_r).amax() / (&m_tree * &a_r).amax();
-    mb.update_mass_matrix_with(dt, &tree.bodies, MassMatrixAssembly::TreeRefined);
+    mb.update_mass_matrix_with(dt, &tree.bodies, mode);
     let m_refined = mb.augmented_mass().clone();
     assert_eq!(mb.acc_augmented_mass().nrows(), 0);
     mb.update_acceleration(dt, &tree.bodies);
     let a_refined = mb.free_accelerations().clone();
-    let n = m_tree.nrows();
+    // The articulated factorization forms no matrix (its solves are
+    // compared in `articulated_solves_equal_the_dense_lu_...`).
+    let n = m_refined.nrows();
     let mut worst_m: f64 = 0.0;
     for i in 0..n {
         for j in 0..n {
@@ -292,18 +299,83 @@ fn refined_accelerations_equal_the_full_solve_on_random_chains_and_trees() {
         let links = 2 + (seed as usize * 7) % 24;
         let mut tree = random_tree(seed, links, chain, !chain && seed % 2 == 0);
         let dt = [1e-4, 1e-3, 1e-2][seed as usize % 3];
-        let (a, m, c) = refined_difference(&mut tree, dt, chain);
-        assert!(
-            a < 1e-10 && m < 1e-12,
-            "seed {seed}: {links} links, dt {dt:e}: accelerations {a:e}, matrix {m:e}"
-        );
-        worst = (worst.0.max(a), worst.1.max(m), worst.2.max(c));
+        for mode in [
+            MassMatrixAssembly::TreeRefined,
+            MassMatrixAssembly::Articulated,
+        ] {
+            let (a, m, c) = refined_difference(&mut tree, dt, chain, mode);
+            assert!(
+                a < 1e-10 && m < 1e-12,
+                "seed {seed}, {mode:?}: {links} links, dt {dt:e}: accelerations {a:e}, matrix {m:e}"
+            );
+            worst = (worst.0.max(a), worst.1.max(m), worst.2.max(c));
+        }
     }
     eprintln!(
         "refined: accelerations {:.2e}, matrix {:.2e}; Coriolis terms weigh up to {:.2e}",
         worst.0, worst.1, worst.2
     );
     assert!(worst.2 > 1e-3, "{}", worst.2);
+}
+
+/// The articulated-body factorization (`MassMatrixAssembly::Articulated`,
+/// no dense matrix) against the LU of Rapier's original dense matrix
+/// (`Dense`) on random chains (a kinematic drive first) and trees (free and
+/// fixed roots): the solve of a random right-hand side (its residual with
+/// the dense matrix, relative to n max(A_ii) |x|, and its difference from
+/// the LU's solution), and the product A b (relative to n max(A_ii) |b|).
+/// The kinematic dofs' entries are zero in both.
+fn articulated_difference(tree: &mut Tree, dt: f64, seed: u64) -> (f64, f64, f64) {
+    let (mb, _) = tree.joints.get_mut(tree.handle).expect("multibody");
+    let n = mb.ndofs();
+    let mut rng = Rng(seed ^ 0x5EED);
+    let b = nalgebra::DVector::from_fn(n, |_, _| rng.uniform(-1.0, 1.0));
+    let kinematic: Vec<usize> = mb
+        .links()
+        .filter(|l| l.joint.kinematic)
+        .flat_map(|l| l.assembly_id()..l.assembly_id() + l.joint.ndofs())
+        .collect();
+    mb.update_mass_matrix_with(dt, &tree.bodies, MassMatrixAssembly::Articulated);
+    assert_eq!(mb.augmented_mass().nrows(), 0);
+    let mut x = b.clone();
+    assert!(mb.solve_augmented_mass(&mut x));
+    let product = mb.augmented_mass_product(&b);
+    mb.update_mass_matrix_with(dt, &tree.bodies, MassMatrixAssembly::Dense);
+    let mut x_lu = b.clone();
+    assert!(mb.solve_augmented_mass(&mut x_lu));
+    let product_dense = mb.augmented_mass_product(&b);
+    let mut residual = mb.augmented_mass_product(&x);
+    for &k in &kinematic {
+        assert_eq!((x[k], x_lu[k]), (0.0, 0.0));
+        assert_eq!((product[k], product_dense[k]), (0.0, 0.0));
+        residual[k] = b[k];
+    }
+    let scale = n as f64 * mb.augmented_mass().diagonal().amax();
+    let residual = (residual - &b).amax() / (scale * x.amax());
+    let solution = (&x - &x_lu).amax() / x_lu.amax();
+    let product = (product - product_dense).amax() / (scale * b.amax());
+    (residual, solution, product)
+}
+
+#[test]
+fn articulated_solves_equal_the_dense_lu_on_random_chains_and_trees() {
+    let mut worst: (f64, f64, f64) = (0.0, 0.0, 0.0);
+    for seed in 500..580 {
+        let chain = seed % 2 == 0;
+        let links = 2 + (seed as usize * 7) % 29;
+        let mut tree = random_tree(seed, links, chain, !chain && seed % 3 != 0);
+        let dt = [0.0, 1e-4, 1e-3, 1e-2][seed as usize % 4];
+        let (r, x, p) = articulated_difference(&mut tree, dt, seed);
+        assert!(
+            r < 1e-14 && x < 1e-9 && p < 1e-14,
+            "seed {seed}: {links} links, dt {dt:e}: residual {r:e}, solution {x:e}, product {p:e}"
+        );
+        worst = (worst.0.max(r), worst.1.max(x), worst.2.max(p));
+    }
+    eprintln!(
+        "articulated: residual {:.2e}, solution {:.2e}, product {:.2e}",
+        worst.0, worst.1, worst.2
+    );
 }
 
 /// Independent of both assemblies: at dt = 0 the augmented mass is the mass
@@ -331,6 +403,13 @@ fn mass_matrix_gives_the_kinetic_energy() {
         assert!(
             (e_matrix - e_bodies).abs() <= 1e-12 * e_bodies,
             "seed {seed}: {e_matrix} vs {e_bodies}"
+        );
+        // The articulated factorization's product, from its per-link terms.
+        mb.update_mass_matrix_with(0.0, &tree.bodies, MassMatrixAssembly::Articulated);
+        let e_articulated = 0.5 * v.dot(&mb.augmented_mass_product(&v));
+        assert!(
+            (e_articulated - e_bodies).abs() <= 1e-12 * e_bodies,
+            "seed {seed}: {e_articulated} vs {e_bodies}"
         );
     }
 }
