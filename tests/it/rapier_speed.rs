@@ -323,7 +323,8 @@ fn refined_accelerations_equal_the_full_solve_on_random_chains_and_trees() {
 /// (`Dense`) on random chains (a kinematic drive first) and trees (free and
 /// fixed roots): the solve of a random right-hand side (its residual with
 /// the dense matrix, relative to n max(A_ii) |x|, and its difference from
-/// the LU's solution), and the product A b (relative to n max(A_ii) |b|).
+/// the LU's solution), the product A b (relative to n max(A_ii) |b|), and
+/// the quadratic forms v^T A b, b^T A b, v^T A v of the velocities v.
 /// The kinematic dofs' entries are zero in both.
 fn articulated_difference(tree: &mut Tree, dt: f64, seed: u64) -> (f64, f64, f64) {
     let (mb, _) = tree.joints.get_mut(tree.handle).expect("multibody");
@@ -340,7 +341,17 @@ fn articulated_difference(tree: &mut Tree, dt: f64, seed: u64) -> (f64, f64, f64
     let mut x = b.clone();
     assert!(mb.solve_augmented_mass(&mut x));
     let product = mb.augmented_mass_product(&b);
+    let v = mb.generalized_velocity().into_owned();
+    let energy = mb.augmented_mass_energy_terms(&v, &b);
     mb.update_mass_matrix_with(dt, &tree.bodies, MassMatrixAssembly::Dense);
+    let energy_dense = mb.augmented_mass_energy_terms(&v, &b);
+    for (e, d) in energy.iter().zip(energy_dense) {
+        let scale = energy_dense[2].abs().max(energy_dense[1].abs());
+        assert!(
+            (e - d).abs() <= 1e-13 * scale,
+            "energy terms {energy:?} vs {energy_dense:?}"
+        );
+    }
     let mut x_lu = b.clone();
     assert!(mb.solve_augmented_mass(&mut x_lu));
     let product_dense = mb.augmented_mass_product(&b);
