@@ -199,6 +199,11 @@ pub struct Accuracy {
     pub rolling_ratio_error: f64,
     /// Largest slip speed under a tangential load of 0.9 mu_s N \[m/s\].
     pub stick_creep: f64,
+    /// Share of the contact samples in the slip state while the lab rig
+    /// rolls on the wall ([`rolling_slip_share`]).
+    pub rolling_slip_share: f64,
+    /// The same at dt = 5e-5 (set by [`accuracy_suite`]; NaN from [`accuracy`]).
+    pub rolling_slip_share_small_dt: f64,
     /// Numerical damping ratio of the first lateral mode (no physical damping).
     pub lateral_damping: f64,
     /// Numerical damping ratio of the first torsional mode (no physical damping).
@@ -349,6 +354,32 @@ pub fn rolling_ratio_error(base: RapierSettings) -> f64 {
     (s.whirl - w0) / (s.alpha - a0) / want - 1.0
 }
 
+/// Share of the contact samples in the slip state (the friction at its
+/// Coulomb limit) while the lab rig rolls on the wall in backward whirl: the
+/// embedded default scenario (the calibrated rig, gravity, 28 g, rubber-Al,
+/// run up to 73.8 rpm in 8 s), 12 s at these settings, the samples after
+/// 6 s. The rolling rim sticks; the share falls to 0 as dt does.
+pub fn rolling_slip_share(base: RapierSettings) -> f64 {
+    let mut sc = crate::run::default_scenario();
+    sc.duration = 12.0;
+    sc.transient = 6.0;
+    let setup = sc.rig.as_mut().expect("a rig scenario");
+    setup.settings.dt = base.dt;
+    setup.settings.spring_implicitness = base.spring_implicitness;
+    let mut m = crate::record::Memory::default();
+    crate::run::run_into(&sc, &mut m).expect("a run into memory");
+    let contact: Vec<_> = m
+        .samples
+        .iter()
+        .filter(|s| s.t > 6.0 && s.state != ContactState::Free)
+        .collect();
+    let slip = contact
+        .iter()
+        .filter(|s| s.state == ContactState::Slip)
+        .count();
+    slip as f64 / contact.len().max(1) as f64
+}
+
 /// Damping ratio of a free oscillation from its period (upward mean
 /// crossings) and the decay of its amplitude from the second period to the
 /// last.
@@ -442,6 +473,9 @@ pub fn accuracy(dt: f64, spring_implicitness: f64) -> Accuracy {
         restitution_small_dt: impact(2.5e-5, 0.2).restitution,
         rolling_ratio_error: rolling_ratio_error(base),
         stick_creep: stick_creep(base),
+        rolling_slip_share: rolling_slip_share(base),
+        // Set by `accuracy_suite` (one run at 5e-5 for all its rows).
+        rolling_slip_share_small_dt: f64::NAN,
         lateral_damping: lateral_damping(base),
         torsional_damping: torsional_damping(base),
     }
@@ -451,9 +485,13 @@ pub fn accuracy(dt: f64, spring_implicitness: f64) -> Accuracy {
 /// Rapier's backward-Euler springs, and at 2e-4 with the springs half
 /// implicit (their numerical damping that of 1e-4).
 pub fn accuracy_suite() -> Vec<Accuracy> {
+    let slip_small_dt = rolling_slip_share(stepping(5e-5, 1.0));
     [(1e-4, 1.0), (2e-4, 1.0), (2e-4, 0.5)]
         .iter()
-        .map(|&(dt, beta)| accuracy(dt, beta))
+        .map(|&(dt, beta)| Accuracy {
+            rolling_slip_share_small_dt: slip_small_dt,
+            ..accuracy(dt, beta)
+        })
         .collect()
 }
 
@@ -461,12 +499,13 @@ pub fn accuracy_suite() -> Vec<Accuracy> {
 pub fn accuracy_report(acc: &[Accuracy]) -> String {
     let mut s = String::from(
         "accuracy (lab rig, N = 8; target at dt = 1e-4: stiffness as before, impact within 2 %, \
-         restitution within 0.01 of dt = 2.5e-5, rolling within 0.5 %, creep < 1e-6 m/s)\n  \
-         dt [s]   beta  lateral K [%]  contact K [%]  impact [%]  COR    COR(2.5e-5)  rolling [%]  creep [m/s]  zeta lateral  zeta torsion\n",
+         restitution within 0.01 of dt = 2.5e-5, rolling within 0.5 %, creep < 1e-6 m/s; \
+         slip: share of the rolling contact in the slip state, against dt = 5e-5)\n  \
+         dt [s]   beta  lateral K [%]  contact K [%]  impact [%]  COR    COR(2.5e-5)  rolling [%]  creep [m/s]  slip [%]  slip(5e-5)  zeta lateral  zeta torsion\n",
     );
     for a in acc {
         s += &format!(
-            "  {:<7.1e}  {:>4.2}  {:>13.3}  {:>13.3}  {:>10.2}  {:>5.3}  {:>11.3}  {:>11.3}  {:>11.1e}  {:>12.2e}  {:>12.2e}\n",
+            "  {:<7.1e}  {:>4.2}  {:>13.3}  {:>13.3}  {:>10.2}  {:>5.3}  {:>11.3}  {:>11.3}  {:>11.1e}  {:>8.1}  {:>10.1}  {:>12.2e}  {:>12.2e}\n",
             a.dt,
             a.spring_implicitness,
             100.0 * a.lateral_stiffness_error,
@@ -476,6 +515,8 @@ pub fn accuracy_report(acc: &[Accuracy]) -> String {
             a.restitution_small_dt,
             100.0 * a.rolling_ratio_error,
             a.stick_creep,
+            100.0 * a.rolling_slip_share,
+            100.0 * a.rolling_slip_share_small_dt,
             a.lateral_damping,
             a.torsional_damping
         );
