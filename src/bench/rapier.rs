@@ -363,6 +363,7 @@ pub fn rolling_slip_share(base: RapierSettings) -> f64 {
     let mut sc = crate::run::default_scenario();
     sc.duration = 12.0;
     sc.transient = 6.0;
+    let after = sc.transient;
     let setup = sc.rig.as_mut().expect("a rig scenario");
     setup.settings.dt = base.dt;
     setup.settings.spring_implicitness = base.spring_implicitness;
@@ -371,7 +372,7 @@ pub fn rolling_slip_share(base: RapierSettings) -> f64 {
     let contact: Vec<_> = m
         .samples
         .iter()
-        .filter(|s| s.t > 6.0 && s.state != ContactState::Free)
+        .filter(|s| s.t > after && s.state != ContactState::Free)
         .collect();
     let slip = contact
         .iter()
