@@ -24,6 +24,14 @@ pub struct RapierSettings {
     /// `beta omega h / 2`; beta < 1 is a joint damping of `-(1 - beta) k h` on
     /// each spring (stable for every stiffness from beta > 1/3 on).
     pub spring_implicitness: f64,
+    /// Tolerance of the iteration that solves the free accelerations with
+    /// Rapier's linearized (implicit) gyroscopic and Coriolis terms, relative
+    /// to the largest free acceleration (Rapier's own, 1e-13, solves them to
+    /// rounding). Those terms weigh `rho` ~ dt x the links' angular speed
+    /// against the mass matrix (1.5e-3 in the rig's whirl at dt = 1e-4) and
+    /// linearize the step to an error of order `rho^2` (2e-6): the default
+    /// 1e-6 solves them to that order, two iterations instead of four.
+    pub coriolis_tolerance: f64,
 }
 
 impl RapierSettings {
@@ -44,6 +52,7 @@ impl Default for RapierSettings {
             frame_rate: 60.0,
             contact_numerical_damping: 0.02,
             spring_implicitness: 1.0,
+            coriolis_tolerance: 1e-6,
         }
     }
 }

@@ -172,6 +172,7 @@ fn set_springs(
             .get_mut(joints[0])
             .expect("drive joint");
         mb.forward_kinematics(&world.bodies, true);
+        mb.set_refinement_tolerance(settings.coriolis_tolerance);
     }
     for (j, h) in chain.joints.iter().zip(joints) {
         let (mb, link_id) = world.multibody_joints.get_mut(*h).expect("joint");
@@ -447,13 +448,14 @@ impl RigSim {
         mb.set_mass_matrix_assembly(assembly);
     }
 
-    /// Advances one step.
-    pub fn step(&mut self) {
-        let dt = self.settings.dt;
-        self.set_drive_velocity(self.t + 0.5 * dt);
-        self.reanchor_springs();
-        // Contact stiffness K_p through the effective mass at the contact.
+    /// Contact stiffness K_p through the effective mass at the contact, for
+    /// the step about to be taken; with a gap the hook drops the contact
+    /// (from the same poses), so the softness is not read and not computed.
+    fn set_contact_softness(&mut self) {
         let k = self.hook.contact(&self.world.bodies);
+        if k.gap > 0.0 {
+            return;
+        }
         let mut scratch = std::mem::take(&mut self.scratch);
         let r = self.effective_mass(k.point, k.normal, &mut scratch);
         self.scratch = scratch;
@@ -469,6 +471,14 @@ impl RigSim {
         let zeta = physical - 0.5 * (1.0 - self.settings.contact_numerical_damping) * omega * h;
         self.world.integration_parameters.static_contact_softness =
             SpringCoefficients::new(omega / std::f64::consts::TAU, zeta);
+    }
+
+    /// Advances one step.
+    pub fn step(&mut self) {
+        let dt = self.settings.dt;
+        self.set_drive_velocity(self.t + 0.5 * dt);
+        self.reanchor_springs();
+        self.set_contact_softness();
         self.apply_stationary_damping();
         self.apply_motor_torque();
         self.world.step_with_events(&self.hook, &());

@@ -328,6 +328,7 @@ fn settings(c: &Checker<'_>, rr: Option<&RawRapier>) -> Result<RapierSettings, S
         contact_numerical_damping: get(|x| x.contact_numerical_damping)
             .unwrap_or(d.contact_numerical_damping),
         spring_implicitness: get(|x| x.spring_implicitness).unwrap_or(d.spring_implicitness),
+        coriolis_tolerance: d.coriolis_tolerance,
     };
     let b = settings.spring_implicitness;
     if !(0.5..=1.0).contains(&b) {
