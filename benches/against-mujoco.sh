@@ -2,7 +2,7 @@
 # The lab rig in drillsim and in MuJoCo side by side, in one run: ms per step
 # and real-time factors free and in sustained contact at N = 8, 16, 32 and
 # dt = 2e-4, 1e-4, their ratio, and each engine's stick creep and rolling
-# ratio. MuJoCo (pinned, see MUJOCO in src/rapier/bench.rs) lives in its own
+# ratio. MuJoCo (pinned, see MUJOCO in src/bench/mujoco.rs) lives in its own
 # venv, made on first use: DRILLSIM_MUJOCO_VENV or ~/.cache/drillsim-mujoco-venv.
 # Timings are only meaningful on a quiet machine (check `uptime`).
 set -euo pipefail

@@ -15,7 +15,7 @@ Rapier's does), so its direct stiffness is calibrated once by a static press
 to give K_p there.
 
 Prints one JSON object: per (N, dt) the cost per step free and in sustained
-contact (rotor pushed outward by 5 N, as drillsim's bench), the real-time
+contact (rotor pushed outward by 5 N and settled, as drillsim's bench), the real-time
 factor, and at N = 8 the stick creep (slip speed under a tangential load of
 0.9 mu N) and the rolling ratio (whirl over spin against -d/(D-d)).
 """
@@ -206,23 +206,34 @@ def calibrate(rig, n, dt):
     return k
 
 
+# Untimed steps with the push before the timed ones, as drillsim's bench
+# (CONTACT_SETTLING): released at the wall the rotor bounces before it rolls.
+CONTACT_SETTLING = 1.0
+
+
 def step_cost(rig, n, dt, contact, k, steps, reps=3, chunk=10):
-    times = []
+    """Median wall time per step and the share of the timed chunks that end in contact."""
+    runs = []
     for _ in range(reps):
         sim = Rig(rig, n, dt, mu=0.3, contact_k=k)
         sim.data.ctrl[0] = 73.8 * 2 * math.pi / 60.0
         if contact:
             sim.displace(clearance(rig))
+            for _ in range(round(CONTACT_SETTLING / dt) // chunk):
+                sim.push(5.0)
+                sim.step(chunk)
+        in_contact = 0
         t0 = time.perf_counter()
         for _ in range(steps // chunk):
             if contact:
                 sim.push(5.0)
             sim.step(chunk)
-        times.append((time.perf_counter() - t0) / (steps // chunk * chunk))
+            in_contact += sim.data.ncon > 0
+        runs.append(((time.perf_counter() - t0) / (steps // chunk * chunk), in_contact / (steps // chunk)))
         if contact and sim.data.ncon == 0:
             print(f"warning: N={n} dt={dt}: no contact at the end", file=sys.stderr)
-    times.sort()
-    return times[len(times) // 2]
+    runs.sort()
+    return runs[len(runs) // 2]
 
 
 def rolling_ratio(rig, n, dt, k):
@@ -303,9 +314,10 @@ def main():
             steps = 2000 if n < 32 else 1000
             row = {"segments": n, "dt": dt, "contact_k": k}
             for contact in (False, True):
-                per = step_cost(rig, n, dt, contact, k, steps)
+                per, share = step_cost(rig, n, dt, contact, k, steps)
                 key = "contact" if contact else "free"
                 row[f"{key}_per_step"] = per
+                row[f"{key}_contact_share"] = share
                 row[f"{key}_real_time_factor"] = dt / per
             if n == 8:
                 row["stick_creep"] = stick_creep(rig, n, dt, k)

@@ -362,7 +362,7 @@ pub fn bench(
 ) -> Result<(), Failure> {
     let mode = crate::progress::Mode::detect(quiet);
     if against_mujoco {
-        let text = bench::rapier::against_mujoco(reps.clamp(1, 3)).map_err(failed)?;
+        let text = bench::mujoco::against_mujoco(reps.clamp(1, 3)).map_err(failed)?;
         print!("{text}");
         return Ok(());
     }

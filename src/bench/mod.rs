@@ -1,6 +1,7 @@
 //! Benchmarks of the engines (`drillsim bench`, `cargo bench`): wall-clock
 //! medians of repeated runs with the record discarded, so only the engine is timed.
 
+pub mod mujoco;
 pub mod rapier;
 
 use crate::record::Discard;

@@ -26,6 +26,8 @@ pub struct StepCost {
     pub per_step: f64,
     /// Simulated time over wall time.
     pub real_time_factor: f64,
+    /// Share of the timed steps with a contact force (1 in sustained contact).
+    pub contact_share: f64,
     /// The same with Rapier's original dense mass-matrix assembly
     /// (`MassMatrixAssembly::Dense`) \[s\].
     pub per_step_dense: f64,
@@ -33,9 +35,10 @@ pub struct StepCost {
 
 /// Median wall time per step of the lab rig with `segments` segments at
 /// 73.8 rpm; with `contact` the rotor is pushed outward (a radial 5 N at
-/// its centre) so that it rolls and slides on the wall throughout.
+/// its centre) and settled onto the wall (see [`step_cost_with`]) so that it
+/// rolls on it throughout the timed steps.
 pub fn step_cost(segments: usize, contact: bool, dt: f64, steps: usize, reps: usize) -> StepCost {
-    let per_step = step_cost_with(
+    let timed = timed_steps(
         segments,
         contact,
         dt,
@@ -43,7 +46,7 @@ pub fn step_cost(segments: usize, contact: bool, dt: f64, steps: usize, reps: us
         reps,
         MassMatrixAssembly::Articulated,
     );
-    let per_step_dense = step_cost_with(
+    let dense = timed_steps(
         segments,
         contact,
         dt,
@@ -55,14 +58,23 @@ pub fn step_cost(segments: usize, contact: bool, dt: f64, steps: usize, reps: us
         segments,
         contact,
         dt,
-        per_step,
-        real_time_factor: dt / per_step,
-        per_step_dense,
+        per_step: timed.per_step,
+        real_time_factor: dt / timed.per_step,
+        contact_share: timed.contact_share,
+        per_step_dense: dense.per_step,
     }
 }
 
+/// How long the pushed rotor is stepped, untimed, before the timed steps:
+/// released at the wall it bounces (the contact's restitution is 0.97) and
+/// rolls on it without leaving from about 0.6 s on (N = 8, dt = 1e-4) \[s\].
+pub const CONTACT_SETTLING: f64 = 1.0;
+
 /// Median wall time per step of [`step_cost`] with the given assembly of the
-/// mass matrices \[s\].
+/// mass matrices \[s\]. With `contact`, the rotor is first stepped for
+/// [`CONTACT_SETTLING`] with the push (with the articulated factorization,
+/// whichever assembly is timed), so that the timed steps are in sustained
+/// contact.
 pub fn step_cost_with(
     segments: usize,
     contact: bool,
@@ -71,6 +83,25 @@ pub fn step_cost_with(
     reps: usize,
     assembly: MassMatrixAssembly,
 ) -> f64 {
+    timed_steps(segments, contact, dt, steps, reps, assembly).per_step
+}
+
+/// What [`timed_steps`] measured.
+pub(crate) struct Timed {
+    /// Median wall time per step \[s\].
+    pub(crate) per_step: f64,
+    /// Share of the timed steps of the median repetition with a contact force.
+    pub(crate) contact_share: f64,
+}
+
+pub(crate) fn timed_steps(
+    segments: usize,
+    contact: bool,
+    dt: f64,
+    steps: usize,
+    reps: usize,
+    assembly: MassMatrixAssembly,
+) -> Timed {
     let mut rig = Rig::lab();
     rig.rod.segments = segments;
     let law = ContactLaw {
@@ -86,7 +117,13 @@ pub fn step_cost_with(
         ..RapierSettings::default()
     };
     let chain = chain_of(&rig);
-    let mut times = Vec::new();
+    let push = |sim: &mut RigSim| {
+        let c = sim.rotor_centre();
+        let radial = Vector::new(c.x, c.y, 0.0).normalize_or_zero();
+        sim.clear_rotor_loads();
+        sim.add_rotor_force(radial * 5.0, c);
+    };
+    let mut runs = Vec::new();
     for _ in 0..reps.max(1) {
         let mut sim = RigSim::new(
             &chain,
@@ -94,25 +131,33 @@ pub fn step_cost_with(
             Drive::constant_speed(crate::model::drive::rpm(73.8)),
             settings,
         );
-        sim.set_mass_matrix_assembly(assembly);
         if contact {
             sim.displace_rotor(rig.clearance(), 0.0);
+            for _ in 0..(CONTACT_SETTLING / dt).round() as usize {
+                push(&mut sim);
+                sim.step();
+            }
         }
+        sim.set_mass_matrix_assembly(assembly);
+        let mut in_contact = 0;
         let start = Instant::now();
         for _ in 0..steps {
             if contact {
-                let c = sim.rotor_centre();
-                let radial = Vector::new(c.x, c.y, 0.0).normalize_or_zero();
-                sim.clear_rotor_loads();
-                sim.add_rotor_force(radial * 5.0, c);
+                push(&mut sim);
             }
             sim.step();
+            in_contact += usize::from(sim.contact_forces().normal > 0.0);
         }
-        times.push(start.elapsed().as_secs_f64() / steps as f64);
+        let per_step = start.elapsed().as_secs_f64() / steps as f64;
+        runs.push((per_step, in_contact as f64 / steps as f64));
         std::hint::black_box(sim.sample());
     }
-    times.sort_by(f64::total_cmp);
-    times[times.len() / 2]
+    runs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (per_step, contact_share) = runs[runs.len() / 2];
+    Timed {
+        per_step,
+        contact_share,
+    }
 }
 
 /// The rig's benchmark suite: step costs for N = 4, 8, 16, 32 without and
@@ -147,12 +192,13 @@ pub fn suite_reporting(reps: usize, mode: crate::progress::Mode) -> (Vec<StepCos
 
 /// The suite's results as a text table.
 pub fn report(costs: &[StepCost], impacts: &[Impact]) -> String {
-    let mut s = String::from("rig step cost (lab rig, 73.8 rpm; dense: Rapier's original mass-matrix assembly)\n  N  contact  dt [s]   per step [ms]  real-time factor  dense [ms]  dense RTF  speed-up\n");
+    let mut s = format!("rig step cost (lab rig, 73.8 rpm; contact: pushed on the wall, settled for {CONTACT_SETTLING} s, share of the timed steps in contact; dense: Rapier's original mass-matrix assembly)\n  N  contact  share  dt [s]   per step [ms]  real-time factor  dense [ms]  dense RTF  speed-up\n");
     for c in costs {
         s += &format!(
-            "{:>3}  {:<7}  {:<7.1e}  {:>13.4}  {:>16.2}  {:>10.4}  {:>9.2}  {:>8.2}\n",
+            "{:>3}  {:<7}  {:>5.2}  {:<7.1e}  {:>13.4}  {:>16.2}  {:>10.4}  {:>9.2}  {:>8.2}\n",
             c.segments,
             if c.contact { "yes" } else { "no" },
+            c.contact_share,
             c.dt,
             c.per_step * 1e3,
             c.real_time_factor,
@@ -523,127 +569,4 @@ pub fn accuracy_report(acc: &[Accuracy]) -> String {
         );
     }
     s
-}
-
-/// The MuJoCo benchmark's virtual environment: `DRILLSIM_MUJOCO_VENV`, or
-/// `~/.cache/drillsim-mujoco-venv`.
-fn mujoco_venv() -> std::path::PathBuf {
-    match std::env::var_os("DRILLSIM_MUJOCO_VENV") {
-        Some(p) => p.into(),
-        None => std::path::Path::new(&std::env::var_os("HOME").unwrap_or_default())
-            .join(".cache/drillsim-mujoco-venv"),
-    }
-}
-
-/// The pinned MuJoCo of the comparison.
-pub const MUJOCO: &str = "mujoco==4.0.1";
-
-/// Runs `benches/mujoco_rig.py` (making its venv with the pinned MuJoCo if
-/// needed) on `model` at the given segment counts and time steps, and
-/// returns its JSON.
-fn run_mujoco(model: &str, sizes: &[usize], dts: &[f64]) -> Result<serde_json::Value, String> {
-    use std::process::Command;
-    let venv = mujoco_venv();
-    let python = venv.join("bin/python");
-    let ok = Command::new(&python)
-        .args([
-            "-c",
-            "import mujoco, sys; sys.exit(mujoco.__version__ != '4.0.1')",
-        ])
-        .status()
-        .map(|s| s.success())
-        .unwrap_or(false);
-    if !ok {
-        eprintln!("installing {MUJOCO} into {}", venv.display());
-        let made = Command::new("python3")
-            .args(["-m", "venv"])
-            .arg(&venv)
-            .status()
-            .map_err(|e| format!("cannot run python3 -m venv {}: {e}", venv.display()))?;
-        let pip = Command::new(venv.join("bin/pip"))
-            .args(["install", "--disable-pip-version-check", "--quiet", MUJOCO])
-            .status()
-            .map_err(|e| format!("cannot run {}: {e}", venv.join("bin/pip").display()))?;
-        if !(made.success() && pip.success()) {
-            return Err(format!(
-                "could not install {MUJOCO} into {}",
-                venv.display()
-            ));
-        }
-    }
-    let list = |v: Vec<String>| v.join(",");
-    let out = Command::new(&python)
-        .arg(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/benches/mujoco_rig.py"
-        ))
-        .arg(model)
-        .arg(list(sizes.iter().map(|n| n.to_string()).collect()))
-        .arg(list(dts.iter().map(|d| format!("{d:e}")).collect()))
-        .stderr(std::process::Stdio::inherit())
-        .output()
-        .map_err(|e| format!("cannot run {} benches/mujoco_rig.py: {e}", python.display()))?;
-    if !out.status.success() {
-        return Err(format!("benches/mujoco_rig.py failed ({})", out.status));
-    }
-    serde_json::from_slice(&out.stdout).map_err(|e| format!("benches/mujoco_rig.py output: {e}"))
-}
-
-/// The rig in drillsim and in MuJoCo side by side (`drillsim bench --engine
-/// rapier --against mujoco`): ms per step and real-time factors free and in
-/// contact at N = 8, 16, 32 and dt = 2e-4, 1e-4, their ratio, and at N = 8
-/// each engine's stick creep and rolling ratio.
-pub fn against_mujoco(reps: usize) -> Result<String, String> {
-    let (sizes, dts) = ([8usize, 16, 32], [2e-4, 1e-4]);
-    let model = concat!(env!("CARGO_MANIFEST_DIR"), "/models/lab-rig-nominal.toml");
-    let mj = run_mujoco(model, &sizes, &dts)?;
-    let runs = mj["runs"].as_array().cloned().unwrap_or_default();
-    let mut s = format!(
-        "the lab rig in drillsim (Rapier, patched) and in MuJoCo {} ({} integrator, shell of {} boxes)\n  \
-         N  dt [s]   contact  drillsim [ms]  drillsim RTF  mujoco [ms]  mujoco RTF  RTF ratio\n",
-        mj["mujoco"].as_str().unwrap_or("?"),
-        mj["integrator"].as_str().unwrap_or("?"),
-        mj["ring_boxes"]
-    );
-    let mut accuracy = String::new();
-    for &n in &sizes {
-        for &dt in &dts {
-            let row = runs.iter().find(|r| {
-                r["segments"].as_u64() == Some(n as u64)
-                    && (r["dt"].as_f64().unwrap_or(0.0) / dt - 1.0).abs() < 1e-9
-            });
-            for contact in [false, true] {
-                let steps = if n >= 32 { 1000 } else { 2000 };
-                let ours =
-                    step_cost_with(n, contact, dt, steps, reps, MassMatrixAssembly::Articulated);
-                let key = if contact { "contact" } else { "free" };
-                let theirs = row
-                    .and_then(|r| r[format!("{key}_per_step")].as_f64())
-                    .unwrap_or(f64::NAN);
-                s += &format!(
-                    "{n:>3}  {dt:<7.1e}  {:<7}  {:>13.4}  {:>12.2}  {:>11.4}  {:>10.2}  {:>9.2}\n",
-                    if contact { "yes" } else { "no" },
-                    ours * 1e3,
-                    dt / ours,
-                    theirs * 1e3,
-                    dt / theirs,
-                    theirs / ours
-                );
-            }
-            if n == 8 {
-                let get = |k: &str| row.and_then(|r| r[k].as_f64()).unwrap_or(f64::NAN);
-                accuracy += &format!(
-                    "  {dt:<7.1e}  {:>15.1e}  {:>13.1e}  {:>18.3}  {:>16.3}\n",
-                    stick_creep(stepping(dt, 1.0)),
-                    get("stick_creep"),
-                    100.0 * rolling_ratio_error(stepping(dt, 1.0)),
-                    100.0 * get("rolling_ratio_error")
-                );
-            }
-        }
-    }
-    s += "what each gets right at N = 8 (creep: slip speed under 0.9 mu_s N; rolling: whirl/spin vs -d/(D-d))\n  \
-          dt [s]   creep drillsim  creep mujoco  rolling drillsim [%]  rolling mujoco [%]\n";
-    s += &accuracy;
-    Ok(s)
 }
