@@ -95,6 +95,11 @@ pub struct ShellHook {
     pub stick_speed: f64,
     /// What the hook saw (written inside the step).
     pub seen: Mutex<HookObservation>,
+    /// The last step ended in stick (its friction inside the cone): the
+    /// contact is in the stick state, which only the static limit ends.
+    pub stuck: std::sync::atomic::AtomicBool,
+    /// The time step (the contact geometry is set once per step, for all its substeps) \[s\].
+    pub step: f64,
 }
 
 impl ShellHook {
@@ -111,6 +116,31 @@ impl ShellHook {
             self.rotor_half_thickness,
             self.shell_radius,
         )
+    }
+
+    /// The rim contact at mid-step, predicted from the rotor's velocity at
+    /// the step's start (its rigid motion over half a step), with the rim
+    /// point carried back to where that material point is now (the
+    /// solver's Jacobian is the start's).
+    pub fn contact_at_mid_step(&self, bodies: &RigidBodySet) -> RimContact {
+        let rb = &bodies[self.rotor_body];
+        let pose = rb.position();
+        let c = pose * self.rotor_centre;
+        let a = pose.rotation * Vector::Z;
+        let half = 0.5 * self.step;
+        let turn = Rotation::from_scaled_axis(rb.angvel() * half);
+        let cm = c + rb.velocity_at_point(c) * half;
+        let km = rim_contact(
+            cm,
+            turn * a,
+            self.rotor_radius,
+            self.rotor_half_thickness,
+            self.shell_radius,
+        );
+        RimContact {
+            point: c + turn.inverse() * (km.point - cm),
+            ..km
+        }
     }
 
     /// Slip velocity of the rotor's rim point against the (fixed) wall,
@@ -141,7 +171,20 @@ impl PhysicsHooks for ShellHook {
         let shell_is_1 = ctx.collider1 == self.shell_collider;
         let k = self.contact(ctx.bodies);
         let slip = self.slip_velocity(ctx.bodies, &k).length();
-        let mu = self.coefficient(slip);
+        // Stick is a state: a step that ended inside the cone leaves the
+        // contact in stick, and mu_s holds until the needed force exceeds
+        // mu_s N. The start-of-step slip speed cannot tell: after a stuck
+        // step it is not zero but O(dt) (the velocity-level constraint held
+        // the previous contact point in the previous configuration; the new
+        // rim point in the new one moves at about a dt, a the rim point's
+        // acceleration), so at larger dt it crossed `stick_speed` and gave
+        // mu_k to a sticking contact. The slip speed decides only after a
+        // slipping step (re-stick below `stick_speed`) or a free one.
+        let stuck = self.stuck.load(std::sync::atomic::Ordering::Relaxed);
+        let mu = match self.friction {
+            FrictionLaw::Switch { mu_s, .. } if stuck => mu_s,
+            _ => self.coefficient(slip),
+        };
         if let Ok(mut seen) = self.seen.lock() {
             *seen = HookObservation {
                 contact: Some(k),
@@ -149,6 +192,16 @@ impl PhysicsHooks for ShellHook {
                 friction: mu,
             };
         }
+        // The contact point and normal the step's impulse acts at: those of
+        // mid-step (the midpoint rule), not the start's. The contact runs
+        // round the rim at about 2.9 m/s while the disc rolls; taken at the
+        // step's start it trails by half a step, and the friction holding
+        // the trailing rim point carried an O(dt) error of about 2e4 dt N
+        // (axially). The penetration stays the start's (the normal spring).
+        let k = RimContact {
+            gap: k.gap,
+            ..self.contact_at_mid_step(ctx.bodies)
+        };
         let Some(m) = ctx.rigid_mut() else { return };
         if k.gap > 0.0 || m.solver_contacts.is_empty() {
             m.solver_contacts.clear();

@@ -269,6 +269,8 @@ impl RigSim {
             friction,
             stick_speed: settings.stick_speed,
             seen: Mutex::new(HookObservation::default()),
+            stuck: std::sync::atomic::AtomicBool::new(false),
+            step: settings.dt,
         };
         let mut sim = RigSim {
             chain: chain.clone(),
@@ -502,7 +504,13 @@ impl RigSim {
 
     fn read_forces(&mut self) {
         let dt = self.settings.dt;
+        // Rapier keeps the step's total normal impulse but only the last
+        // substep's friction impulse (its warm start): the friction force is
+        // that over the substep, and the cone is the last substep's (the one
+        // the solver clamped to). With one substep, the step's.
+        let h = self.settings.substep();
         let mut f = ContactForces::default();
+        let mut last_normal = 0.0;
         let shell_is_1;
         if let Some(pair) = self
             .world
@@ -516,18 +524,22 @@ impl RigSim {
                     // The impulse acts on body 1 along -normal.
                     let sign = if shell_is_1 { 1.0 } else { -1.0 };
                     f.normal += d.impulse / dt;
-                    f.friction += d.warmstart_tangent_world * (sign / dt);
+                    last_normal += d.warmstart_impulse / h;
+                    f.friction += d.warmstart_tangent_world * (sign / h);
                 }
             }
         }
         let mu = self.hook.seen.lock().map(|s| s.friction).unwrap_or(0.0);
         f.state = if f.normal <= 0.0 {
             ContactState::Free
-        } else if f.friction.length() < mu * f.normal * (1.0 - 1e-6) {
+        } else if f.friction.length() < mu * last_normal * (1.0 - 1e-6) {
             ContactState::Stick
         } else {
             ContactState::Slip
         };
+        self.hook
+            .stuck
+            .store(f.state == ContactState::Stick, std::sync::atomic::Ordering::Relaxed);
         self.forces = f;
     }
 
@@ -637,6 +649,16 @@ impl RigSim {
         rb.reset_torques(false);
         rb.add_force(force, false);
         rb.add_torque(torque, false);
+    }
+
+    /// What the hook saw at the start of the last step (probe).
+    pub fn hook_seen(&self) -> HookObservation {
+        self.hook.seen.lock().map(|s| *s).unwrap_or_default()
+    }
+
+    /// The shell hook (probe).
+    pub fn hook(&self) -> &ShellHook {
+        &self.hook
     }
 
     /// Contact forces of the last step.
