@@ -5,7 +5,9 @@
 //! exactly one manifold with one point. [`ShellHook::modify_solver_contacts`]
 //! replaces that point with the exact rim-wall contact ([`rim_contact`]),
 //! drops it while there is a gap, and sets the friction coefficient from the
-//! contact law and the true slip velocity of the rim point (disc spin
+//! contact law: the static one
+//! while the contact is in the stick state (its last step ended inside the
+//! cone), else from the true slip velocity of the rim point (disc spin
 //! included) at the start of the step. Rapier's Coulomb cone then holds stick
 //! (zero slip velocity, the constraint force the stick needs) while that
 //! force is inside `mu N`, and slides at the cone otherwise.
@@ -98,8 +100,6 @@ pub struct ShellHook {
     /// The last step ended in stick (its friction inside the cone): the
     /// contact is in the stick state, which only the static limit ends.
     pub stuck: std::sync::atomic::AtomicBool,
-    /// The time step (the contact geometry is set once per step, for all its substeps) \[s\].
-    pub step: f64,
 }
 
 impl ShellHook {
@@ -116,31 +116,6 @@ impl ShellHook {
             self.rotor_half_thickness,
             self.shell_radius,
         )
-    }
-
-    /// The rim contact at mid-step, predicted from the rotor's velocity at
-    /// the step's start (its rigid motion over half a step), with the rim
-    /// point carried back to where that material point is now (the
-    /// solver's Jacobian is the start's).
-    pub fn contact_at_mid_step(&self, bodies: &RigidBodySet) -> RimContact {
-        let rb = &bodies[self.rotor_body];
-        let pose = rb.position();
-        let c = pose * self.rotor_centre;
-        let a = pose.rotation * Vector::Z;
-        let half = 0.5 * self.step;
-        let turn = Rotation::from_scaled_axis(rb.angvel() * half);
-        let cm = c + rb.velocity_at_point(c) * half;
-        let km = rim_contact(
-            cm,
-            turn * a,
-            self.rotor_radius,
-            self.rotor_half_thickness,
-            self.shell_radius,
-        );
-        RimContact {
-            point: c + turn.inverse() * (km.point - cm),
-            ..km
-        }
     }
 
     /// Slip velocity of the rotor's rim point against the (fixed) wall,
@@ -192,16 +167,6 @@ impl PhysicsHooks for ShellHook {
                 friction: mu,
             };
         }
-        // The contact point and normal the step's impulse acts at: those of
-        // mid-step (the midpoint rule), not the start's. The contact runs
-        // round the rim at about 2.9 m/s while the disc rolls; taken at the
-        // step's start it trails by half a step, and the friction holding
-        // the trailing rim point carried an O(dt) error of about 2e4 dt N
-        // (axially). The penetration stays the start's (the normal spring).
-        let k = RimContact {
-            gap: k.gap,
-            ..self.contact_at_mid_step(ctx.bodies)
-        };
         let Some(m) = ctx.rigid_mut() else { return };
         if k.gap > 0.0 || m.solver_contacts.is_empty() {
             m.solver_contacts.clear();

@@ -270,7 +270,6 @@ impl RigSim {
             stick_speed: settings.stick_speed,
             seen: Mutex::new(HookObservation::default()),
             stuck: std::sync::atomic::AtomicBool::new(false),
-            step: settings.dt,
         };
         let mut sim = RigSim {
             chain: chain.clone(),
@@ -537,9 +536,10 @@ impl RigSim {
         } else {
             ContactState::Slip
         };
-        self.hook
-            .stuck
-            .store(f.state == ContactState::Stick, std::sync::atomic::Ordering::Relaxed);
+        self.hook.stuck.store(
+            f.state == ContactState::Stick,
+            std::sync::atomic::Ordering::Relaxed,
+        );
         self.forces = f;
     }
 
@@ -649,16 +649,6 @@ impl RigSim {
         rb.reset_torques(false);
         rb.add_force(force, false);
         rb.add_torque(torque, false);
-    }
-
-    /// What the hook saw at the start of the last step (probe).
-    pub fn hook_seen(&self) -> HookObservation {
-        self.hook.seen.lock().map(|s| *s).unwrap_or_default()
-    }
-
-    /// The shell hook (probe).
-    pub fn hook(&self) -> &ShellHook {
-        &self.hook
     }
 
     /// Contact forces of the last step.

@@ -21,6 +21,10 @@ pub struct RigState {
     /// The unwrapped drive angle theta, spin alpha and whirl angle, each as
     /// `[total, last wrapped value]` \[rad\].
     pub angles: [[f64; 2]; 3],
+    /// The rim contact is in the stick state (its last step ended inside the
+    /// friction cone; absent in older snapshots: not stuck).
+    #[serde(default)]
+    pub stuck: bool,
 }
 
 /// The indices of a joint's free angular axes (0 = x, 1 = y, 2 = z).
@@ -60,6 +64,7 @@ impl RigSim {
             joints,
             velocities: mb.generalized_velocity().iter().copied().collect(),
             angles: [save(&self.theta), save(&self.alpha), save(&self.whirl)],
+            stuck: self.hook.stuck.load(std::sync::atomic::Ordering::Relaxed),
         }
     }
 
@@ -113,6 +118,9 @@ impl RigSim {
         self.theta = load(state.angles[0]);
         self.alpha = load(state.angles[1]);
         self.whirl = load(state.angles[2]);
+        self.hook
+            .stuck
+            .store(state.stuck, std::sync::atomic::Ordering::Relaxed);
         Ok(())
     }
 }

@@ -19,6 +19,7 @@ mod progress;
 mod rapier_rig;
 mod rapier_speed;
 mod rerun_client;
+mod rolling_contact;
 mod signals;
 mod support;
 mod sweep;

@@ -209,22 +209,57 @@ fn lateral_frequency_matches_the_gravity_stiffened_cantilever() {
 /// Presses the rotor on the wall along +x with `push` N (no gravity, top
 /// held, damped rod); returns the sim once settled.
 fn pressed(mu_s: f64, mu_k: f64, push: f64, dt: f64) -> RigSim {
+    pressed_with(mu_s, mu_k, push, settings(dt, false))
+}
+
+fn pressed_with(mu_s: f64, mu_k: f64, push: f64, settings: RapierSettings) -> RigSim {
     let mut rig = quiet_rig();
     rig.rod.bending_damping = 2.0;
     rig.rod.torsion_damping = 0.5;
-    let mut sim = RigSim::new(
-        &chain_of(&rig),
-        law(&rig, mu_s, mu_k),
-        held(),
-        settings(dt, false),
-    );
+    let mut sim = RigSim::new(&chain_of(&rig), law(&rig, mu_s, mu_k), held(), settings);
     sim.displace_rotor(rig.clearance() - 1e-4, 0.0);
     let c = sim.rotor_centre();
     sim.add_rotor_force(Vector::new(push, 0.0, 0.0), c);
-    for _ in 0..((3.0 / dt) as usize) {
+    for _ in 0..((3.0 / settings.dt) as usize) {
         sim.step();
     }
     sim
+}
+
+#[test]
+fn the_friction_read_is_the_force_that_holds_a_tangential_load_with_substeps_too() {
+    // A tangential load at the rim point inside the cone, held by stick: in
+    // statics the friction carries it whole (the load has no moment about
+    // the contact point), whatever the substeps (Rapier keeps the last
+    // substep's friction impulse, the step's normal impulse).
+    let (mu_s, mu_k) = (0.36, 0.3);
+    for substeps in [1, 2] {
+        let base = RapierSettings {
+            substeps,
+            ..settings(5e-4, false)
+        };
+        let mut sim = pressed_with(mu_s, mu_k, 10.0, base);
+        let load = 0.5 * mu_s * sim.contact_forces().normal;
+        for _ in 0..((0.5 / base.dt) as usize) {
+            let k = sim.rim();
+            let c = sim.rotor_centre();
+            sim.clear_rotor_loads();
+            sim.add_rotor_force(Vector::new(10.0, 0.0, 0.0), c);
+            sim.add_rotor_force(Vector::new(0.0, load, 0.0), k.point);
+            sim.step();
+        }
+        let f = sim.contact_forces();
+        eprintln!(
+            "substeps {substeps}: load {load:.4} N, friction {:.4} N, normal {:.4} N, {:?}",
+            f.friction.y, f.normal, f.state
+        );
+        assert_eq!(f.state, ContactState::Stick);
+        assert!(
+            (f.friction.y.abs() / load - 1.0).abs() < 0.02,
+            "{}",
+            f.friction.y
+        );
+    }
 }
 
 #[test]
