@@ -38,22 +38,8 @@ pub struct StepCost {
 /// its centre) and settled onto the wall (see [`step_cost_with`]) so that it
 /// rolls on it throughout the timed steps.
 pub fn step_cost(segments: usize, contact: bool, dt: f64, steps: usize, reps: usize) -> StepCost {
-    let timed = timed_steps(
-        segments,
-        contact,
-        dt,
-        steps,
-        reps,
-        MassMatrixAssembly::Articulated,
-    );
-    let dense = timed_steps(
-        segments,
-        contact,
-        dt,
-        steps,
-        reps,
-        MassMatrixAssembly::Dense,
-    );
+    let [timed, dense] = [MassMatrixAssembly::Articulated, MassMatrixAssembly::Dense]
+        .map(|assembly| timed_steps(segments, contact, dt, steps, reps, assembly));
     StepCost {
         segments,
         contact,
