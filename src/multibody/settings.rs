@@ -32,6 +32,15 @@ pub struct RapierSettings {
     /// linearize the step to an error of order `rho^2` (2e-6): the default
     /// 1e-6 solves them to that order, two iterations instead of four.
     pub coriolis_tolerance: f64,
+    /// How implicit the gyroscopic and Coriolis forces are, theta in
+    /// [0.5, 1]: the free accelerations are solved with them linearized at
+    /// `v + theta h a`. Rapier's 1 (backward Euler) is first order in them
+    /// and, on the spinning rod, feeds the free whirl above the critical
+    /// speed by an amount that grows with the step (4.3a from rest at
+    /// 150 rpm: the whirl reaches 9.2 / 11.4 / 19.3 mm at dt = 5e-5 / 1e-4
+    /// / 2e-4); 0.5, the midpoint rule, is second order and a gyroscopic
+    /// force does no work over the step (8.9 / 9.0 / 9.3 mm).
+    pub coriolis_implicitness: f64,
 }
 
 impl RapierSettings {
@@ -53,6 +62,7 @@ impl Default for RapierSettings {
             contact_numerical_damping: 0.02,
             spring_implicitness: 1.0,
             coriolis_tolerance: 1e-6,
+            coriolis_implicitness: 0.5,
         }
     }
 }

@@ -173,6 +173,7 @@ fn set_springs(
             .expect("drive joint");
         mb.forward_kinematics(&world.bodies, true);
         mb.set_refinement_tolerance(settings.coriolis_tolerance);
+        mb.set_coriolis_implicitness(settings.coriolis_implicitness);
     }
     for (j, h) in chain.joints.iter().zip(joints) {
         let (mb, link_id) = world.multibody_joints.get_mut(*h).expect("joint");

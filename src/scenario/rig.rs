@@ -51,6 +51,7 @@ pub(super) struct RawRapier {
     pub(super) gravity: Option<bool>,
     pub(super) contact_numerical_damping: Option<f64>,
     pub(super) spring_implicitness: Option<f64>,
+    pub(super) coriolis_implicitness: Option<f64>,
 }
 
 /// What a scenario's `[rig]` table asks for, checked but not yet read.
@@ -329,7 +330,16 @@ fn settings(c: &Checker<'_>, rr: Option<&RawRapier>) -> Result<RapierSettings, S
             .unwrap_or(d.contact_numerical_damping),
         spring_implicitness: get(|x| x.spring_implicitness).unwrap_or(d.spring_implicitness),
         coriolis_tolerance: d.coriolis_tolerance,
+        coriolis_implicitness: get(|x| x.coriolis_implicitness).unwrap_or(d.coriolis_implicitness),
     };
+    let theta = settings.coriolis_implicitness;
+    if !(0.5..=1.0).contains(&theta) {
+        return Err(c.err(
+            "rapier.coriolis_implicitness",
+            theta,
+            "must be in [0.5, 1]: the gyroscopic and Coriolis forces are taken at v + theta dt a (0.5: the midpoint rule, second order and workless for gyroscopic forces; 1: Rapier's backward Euler)",
+        ));
+    }
     let b = settings.spring_implicitness;
     if !(0.5..=1.0).contains(&b) {
         return Err(c.err(
@@ -529,6 +539,9 @@ mod tests {
         assert_eq!(e.key, "rapier.contact_numerical_damping");
         let e = refused(&rapier("[rapier]\nspring_implicitness = 0.3"));
         assert_eq!(e.key, "rapier.spring_implicitness");
+        assert!(e.rule.contains("[0.5, 1]"), "{e}");
+        let e = refused(&rapier("[rapier]\ncoriolis_implicitness = 0.2"));
+        assert_eq!(e.key, "rapier.coriolis_implicitness");
         assert!(e.rule.contains("[0.5, 1]"), "{e}");
         let e = refused(&rapier("[rapier]\nsubsteps = 65"));
         assert_eq!(e.key, "rapier.substeps");
