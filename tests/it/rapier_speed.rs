@@ -299,6 +299,14 @@ fn refined_accelerations_equal_the_full_solve_on_random_chains_and_trees() {
         let links = 2 + (seed as usize * 7) % 24;
         let mut tree = random_tree(seed, links, chain, !chain && seed % 2 == 0);
         let dt = [1e-4, 1e-3, 1e-2][seed as usize % 3];
+        // Rapier's backward Euler in the velocity-dependent forces, and the
+        // midpoint rule (half their derivative in the matrix, both paths).
+        let theta = [1.0, 0.5][seed as usize % 2];
+        tree.joints
+            .get_mut(tree.handle)
+            .expect("multibody")
+            .0
+            .set_coriolis_implicitness(theta);
         for mode in [
             MassMatrixAssembly::TreeRefined,
             MassMatrixAssembly::Articulated,
@@ -306,7 +314,7 @@ fn refined_accelerations_equal_the_full_solve_on_random_chains_and_trees() {
             let (a, m, c) = refined_difference(&mut tree, dt, chain, mode);
             assert!(
                 a < 1e-10 && m < 1e-12,
-                "seed {seed}, {mode:?}: {links} links, dt {dt:e}: accelerations {a:e}, matrix {m:e}"
+                "seed {seed}, {mode:?}, theta {theta}: {links} links, dt {dt:e}: accelerations {a:e}, matrix {m:e}"
             );
             worst = (worst.0.max(a), worst.1.max(m), worst.2.max(c));
         }
