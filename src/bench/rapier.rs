@@ -80,6 +80,7 @@ pub(crate) struct Timed {
     pub(crate) contact_share: f64,
 }
 
+/// [`step_cost_with`] with the share of the timed steps in contact.
 pub(crate) fn timed_steps(
     segments: usize,
     contact: bool,
