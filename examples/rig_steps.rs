@@ -19,7 +19,7 @@ fn main() {
     };
     let steps: usize = arg(4, "2000").parse().expect("steps");
     let dt: f64 = arg(5, "1e-4").parse().expect("dt");
-    let per_step = step_cost_with(segments, contact, dt, steps, 1, assembly);
+    let per_step = step_cost_with(segments, contact, dt, steps, 1, assembly).per_step;
     println!(
         "N = {segments}, contact {contact}, {assembly:?}, dt {dt:e}: {:.4} ms per step, real-time factor {:.2}",
         per_step * 1e3,

@@ -3,7 +3,7 @@
 //! MuJoCo by `benches/mujoco_rig.py` in its own pinned venv, both engines'
 //! real-time factors free and in sustained contact, and what each gets right.
 
-use super::rapier::{rolling_ratio_error, stepping, stick_creep, timed_steps, CONTACT_SETTLING};
+use super::rapier::{rolling_ratio_error, step_cost_with, stepping, stick_creep, CONTACT_SETTLING};
 use rapier3d_f64::prelude::MassMatrixAssembly;
 
 /// The MuJoCo benchmark's virtual environment: `DRILLSIM_MUJOCO_VENV`, or
@@ -97,7 +97,7 @@ pub fn against_mujoco(reps: usize) -> Result<String, String> {
             for contact in [false, true] {
                 let steps = if n >= 32 { 1000 } else { 2000 };
                 let timed =
-                    timed_steps(n, contact, dt, steps, reps, MassMatrixAssembly::Articulated);
+                    step_cost_with(n, contact, dt, steps, reps, MassMatrixAssembly::Articulated);
                 let ours = timed.per_step;
                 let key = if contact { "contact" } else { "free" };
                 let theirs = row

@@ -39,7 +39,7 @@ pub struct StepCost {
 /// rolls on it throughout the timed steps.
 pub fn step_cost(segments: usize, contact: bool, dt: f64, steps: usize, reps: usize) -> StepCost {
     let [timed, dense] = [MassMatrixAssembly::Articulated, MassMatrixAssembly::Dense]
-        .map(|assembly| timed_steps(segments, contact, dt, steps, reps, assembly));
+        .map(|assembly| step_cost_with(segments, contact, dt, steps, reps, assembly));
     StepCost {
         segments,
         contact,
@@ -56,32 +56,21 @@ pub fn step_cost(segments: usize, contact: bool, dt: f64, steps: usize, reps: us
 /// rolls on it without leaving from about 0.6 s on (N = 8, dt = 1e-4) \[s\].
 pub const CONTACT_SETTLING: f64 = 1.0;
 
-/// Median wall time per step of [`step_cost`] with the given assembly of the
-/// mass matrices \[s\]. With `contact`, the rotor is first stepped for
-/// [`CONTACT_SETTLING`] with the push (with the articulated factorization,
-/// whichever assembly is timed), so that the timed steps are in sustained
-/// contact.
-pub fn step_cost_with(
-    segments: usize,
-    contact: bool,
-    dt: f64,
-    steps: usize,
-    reps: usize,
-    assembly: MassMatrixAssembly,
-) -> f64 {
-    timed_steps(segments, contact, dt, steps, reps, assembly).per_step
-}
-
-/// What [`timed_steps`] measured.
-pub(crate) struct Timed {
-    /// Median wall time per step \[s\].
-    pub(crate) per_step: f64,
+/// What [`step_cost_with`] measured.
+#[derive(Debug, Clone, Copy)]
+pub struct Timed {
+    /// Median wall time per step over the repetitions \[s\].
+    pub per_step: f64,
     /// Share of the timed steps of the median repetition with a contact force.
-    pub(crate) contact_share: f64,
+    pub contact_share: f64,
 }
 
-/// [`step_cost_with`] with the share of the timed steps in contact.
-pub(crate) fn timed_steps(
+/// Median wall time per step of [`step_cost`] with the given assembly of the
+/// mass matrices, and the share of its timed steps in contact. With
+/// `contact`, the rotor is first stepped for [`CONTACT_SETTLING`] with the
+/// push (with the articulated factorization, whichever assembly is timed), so
+/// that the timed steps are in sustained contact.
+pub fn step_cost_with(
     segments: usize,
     contact: bool,
     dt: f64,
@@ -390,7 +379,8 @@ pub fn rolling_ratio_error(base: RapierSettings) -> f64 {
 /// Share of the contact samples in the slip state (the friction at its
 /// Coulomb limit) while the lab rig rolls on the wall in backward whirl: the
 /// embedded default scenario (the calibrated rig, gravity, 28 g, rubber-Al,
-/// run up to 73.8 rpm in 8 s), 12 s at these settings, the samples after
+/// run up to 73.8 rpm in 8 s), 12 s at these settings' dt and spring
+/// implicitness (the scenario's own for the rest), the samples after
 /// 6 s. The rolling rim sticks; the share falls to 0 as dt does.
 pub fn rolling_slip_share(base: RapierSettings) -> f64 {
     let mut sc = crate::run::default_scenario();

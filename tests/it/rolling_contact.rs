@@ -13,7 +13,7 @@ fn the_rolling_rim_keeps_sticking_at_twice_the_shipped_step() {
     // sticking contact got mu_k, a cone 17 % smaller, and 21-24 % of the
     // contact samples slipped at dt = 2e-4. Stick is now a state that only
     // the static limit ends; what slip is left at 2e-4 is the contact's
-    // own first-order error (1.7 % at 1e-4).
+    // own step-size error (0.6 % at 1e-4).
     let fine = rolling_slip_share(stepping(5e-5, 1.0));
     let shipped = rolling_slip_share(stepping(1e-4, 1.0));
     eprintln!("slip share {fine:.4} at dt 5e-5, {shipped:.4} at 1e-4");
