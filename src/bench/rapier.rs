@@ -137,7 +137,8 @@ pub fn step_cost_with(
 }
 
 /// The rig's benchmark suite: step costs for N = 4, 8, 16, 32 without and
-/// with contact at dt = 1e-4, and the impact against dt.
+/// with contact at the default dt (2e-4), at N = 8 in contact at 1e-4 and
+/// 5e-4 too, and the impact against dt.
 pub fn suite(reps: usize) -> (Vec<StepCost>, Vec<Impact>) {
     suite_reporting(reps, crate::progress::Mode::Off)
 }
@@ -146,14 +147,15 @@ pub fn suite(reps: usize) -> (Vec<StepCost>, Vec<Impact>) {
 pub fn suite_reporting(reps: usize, mode: crate::progress::Mode) -> (Vec<StepCost>, Vec<Impact>) {
     let bar = crate::progress::Progress::new(mode, "bench rapier", 15.0, "benchmarks");
     let mut costs = Vec::new();
+    let dt = RapierSettings::default().dt;
     for n in [4, 8, 16, 32] {
         let steps = if n >= 32 { 500 } else { 2000 };
         for contact in [false, true] {
-            costs.push(step_cost(n, contact, 1e-4, steps, reps));
+            costs.push(step_cost(n, contact, dt, steps, reps));
             bar.set(costs.len() as f64);
         }
     }
-    for dt in [2e-4, 5e-4] {
+    for dt in [1e-4, 5e-4] {
         costs.push(step_cost(8, true, dt, 2000, reps));
         bar.set(costs.len() as f64);
     }
@@ -219,6 +221,9 @@ pub struct Accuracy {
     pub restitution_small_dt: f64,
     /// Whirl over spin while rolling on the wall, over -d/(D-d), minus one.
     pub rolling_ratio_error: f64,
+    /// The same over the compliant contact's `-d/(D-d+2 delta)`, `delta`
+    /// the rim's penetration ([`Rolling::compliant`]).
+    pub rolling_ratio_error_compliant: f64,
     /// Largest slip speed under a tangential load of 0.9 mu_s N \[m/s\].
     pub stick_creep: f64,
     /// Share of the contact samples in the slip state while the lab rig
@@ -345,20 +350,39 @@ pub fn stick_creep(base: RapierSettings) -> f64 {
     creep
 }
 
-/// Whirl over spin of the rotor rolling on the wall (pushed out with 20 N,
-/// top at 3 rad/s), over -d/(D-d), minus one.
-pub fn rolling_ratio_error(base: RapierSettings) -> f64 {
+/// The rotor rolling on the wall: whirl over spin against two references.
+#[derive(Debug, Clone, Copy)]
+pub struct Rolling {
+    /// Whirl over spin over the rigid contact's `-d/(D-d)`, minus one.
+    pub rigid: f64,
+    /// Whirl over spin over `-d/(D-d+2 delta)`, minus one: the rim point
+    /// the stick holds is `delta` (the mean penetration, `F_n / K_p`) beyond
+    /// the wall, so rolling without slip turns the whirl `d/(D-d+2 delta)`
+    /// times the spin.
+    pub compliant: f64,
+    /// The mean penetration `delta` over the measured second \[m\].
+    pub penetration: f64,
+}
+
+/// Whirl over spin of the lab rig's rotor (no imbalance) rolling on the
+/// wall ([`rolling_on`]).
+pub fn rolling(base: RapierSettings) -> Rolling {
+    rolling_on(&quiet_rig(), base)
+}
+
+/// Whirl over spin of `rig`'s rotor rolling on the wall (pushed out with
+/// 20 N, top at 3 rad/s, mu 1.5), over 1 s after 0.5 s of settling.
+pub fn rolling_on(rig: &Rig, base: RapierSettings) -> Rolling {
     let dt = base.dt;
-    let rig = quiet_rig();
     let mut sim = RigSim::new(
-        &chain_of(&rig),
-        law_of(&rig, 1.5, 1.5),
+        &chain_of(rig),
+        law_of(rig, 1.5, 1.5),
         Drive::constant_speed(3.0),
         settings_of(base, false),
     );
     sim.displace_rotor(rig.clearance() - 1e-4, 0.0);
     let (settle, total) = ((0.5 / dt) as usize, (1.5 / dt) as usize);
-    let (mut w0, mut a0) = (0.0, 0.0);
+    let (mut w0, mut a0, mut depth) = (0.0, 0.0, 0.0);
     for k in 0..total {
         let c = sim.rotor_centre();
         let radial = Vector::new(c.x, c.y, 0.0).normalize();
@@ -370,10 +394,25 @@ pub fn rolling_ratio_error(base: RapierSettings) -> f64 {
             w0 = s.whirl;
             a0 = s.alpha;
         }
+        if k > settle {
+            depth -= sim.rim().gap.min(0.0);
+        }
     }
     let s = sim.sample();
-    let want = -rig.bottom_disc.diameter / (rig.shell.inner_diameter - rig.bottom_disc.diameter);
-    (s.whirl - w0) / (s.alpha - a0) / want - 1.0
+    let ratio = (s.whirl - w0) / (s.alpha - a0);
+    let penetration = depth / (total - settle - 1) as f64;
+    let (d, dd) = (rig.bottom_disc.diameter, rig.shell.inner_diameter);
+    Rolling {
+        rigid: ratio / (-d / (dd - d)) - 1.0,
+        compliant: ratio / (-d / (dd - d + 2.0 * penetration)) - 1.0,
+        penetration,
+    }
+}
+
+/// Whirl over spin of the rotor rolling on the wall (pushed out with 20 N,
+/// top at 3 rad/s), over -d/(D-d), minus one ([`rolling`]).
+pub fn rolling_ratio_error(base: RapierSettings) -> f64 {
+    rolling(base).rigid
 }
 
 /// Share of the contact samples in the slip state (the friction at its
@@ -485,6 +524,7 @@ pub fn accuracy(dt: f64, spring_implicitness: f64) -> Accuracy {
     let rig = quiet_rig();
     let base = stepping(dt, spring_implicitness);
     let i = crate::reduce::impact_at(&chain_of(&rig), base, 0.2);
+    let roll = rolling(base);
     Accuracy {
         dt,
         spring_implicitness,
@@ -495,7 +535,8 @@ pub fn accuracy(dt: f64, spring_implicitness: f64) -> Accuracy {
         impact_duration_error: i.duration / i.expected - 1.0,
         restitution: i.restitution,
         restitution_small_dt: impact(2.5e-5, 0.2).restitution,
-        rolling_ratio_error: rolling_ratio_error(base),
+        rolling_ratio_error: roll.rigid,
+        rolling_ratio_error_compliant: roll.compliant,
         stick_creep: stick_creep(base),
         rolling_slip_share: rolling_slip_share(base),
         // Set by `accuracy_suite` (one run at 5e-5 for all its rows).
@@ -523,13 +564,13 @@ pub fn accuracy_suite() -> Vec<Accuracy> {
 pub fn accuracy_report(acc: &[Accuracy]) -> String {
     let mut s = String::from(
         "accuracy (lab rig, N = 8; target at dt = 1e-4: stiffness as before, impact within 2 %, \
-         restitution within 0.01 of dt = 2.5e-5, rolling within 0.5 %, creep < 1e-6 m/s; \
-         slip: share of the rolling contact in the slip state, against dt = 5e-5)\n  \
-         dt [s]   beta  lateral K [%]  contact K [%]  impact [%]  COR    COR(2.5e-5)  rolling [%]  creep [m/s]  slip [%]  slip(5e-5)  zeta lateral  zeta torsion\n",
+         restitution within 0.01 of dt = 2.5e-5, rolling within 0.5 % of -d/(D-d), creep < 1e-6 m/s; \
+         rolling K_p: against -d/(D-d+2 delta), delta the rim's penetration F_n/K_p; slip: share of the rolling contact in the slip state, against dt = 5e-5)\n  \
+         dt [s]   beta  lateral K [%]  contact K [%]  impact [%]  COR    COR(2.5e-5)  rolling [%]  rolling K_p [%]  creep [m/s]  slip [%]  slip(5e-5)  zeta lateral  zeta torsion\n",
     );
     for a in acc {
         s += &format!(
-            "  {:<7.1e}  {:>4.2}  {:>13.3}  {:>13.3}  {:>10.2}  {:>5.3}  {:>11.3}  {:>11.3}  {:>11.1e}  {:>8.1}  {:>10.1}  {:>12.2e}  {:>12.2e}\n",
+            "  {:<7.1e}  {:>4.2}  {:>13.3}  {:>13.3}  {:>10.2}  {:>5.3}  {:>11.3}  {:>11.3}  {:>15.3}  {:>11.1e}  {:>8.1}  {:>10.1}  {:>12.2e}  {:>12.2e}\n",
             a.dt,
             a.spring_implicitness,
             100.0 * a.lateral_stiffness_error,
@@ -538,6 +579,7 @@ pub fn accuracy_report(acc: &[Accuracy]) -> String {
             a.restitution,
             a.restitution_small_dt,
             100.0 * a.rolling_ratio_error,
+            100.0 * a.rolling_ratio_error_compliant,
             a.stick_creep,
             100.0 * a.rolling_slip_share,
             100.0 * a.rolling_slip_share_small_dt,
