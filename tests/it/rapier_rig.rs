@@ -423,14 +423,49 @@ fn rolling_on_the_wall_whirls_backward_at_d_over_d_minus_d() {
     assert!((ratio / want - 1.0).abs() < 0.01);
 }
 
+/// The rolling ratio's offset from the rigid `-d/(D-d)` (-0.50 % on the
+/// lab rig) is the contact's compliance, not slip: the stick holds the rim
+/// point `delta = F_n / K_p` beyond the wall, which rolls the whirl
+/// `d/(D-d+2 delta)` times the spin. Against that reference the rig is within
+/// 0.1 %, and with a ten times stiffer wall (delta / 10) against the rigid one
+/// too (limit case).
+#[test]
+fn the_rolling_ratios_offset_is_the_contacts_compliance() {
+    use drillsim::bench::rapier::rolling_on;
+    let settings = RapierSettings::default();
+    let lab = rolling_on(&quiet_rig(), settings);
+    let mut stiff_rig = quiet_rig();
+    stiff_rig.shell.k_p *= 10.0;
+    let stiff = rolling_on(&stiff_rig, settings);
+    eprintln!(
+        "rolling at dt {:e}: K_p: rigid {:+.3} %, compliant {:+.3} %, delta {:.2e} m; 10 K_p: rigid {:+.3} %, compliant {:+.3} %, delta {:.2e} m",
+        settings.dt,
+        100.0 * lab.rigid,
+        100.0 * lab.compliant,
+        lab.penetration,
+        100.0 * stiff.rigid,
+        100.0 * stiff.compliant,
+        stiff.penetration
+    );
+    assert!(lab.compliant.abs() < 1e-3, "{lab:?}");
+    assert!(stiff.rigid.abs() < 1e-3, "{stiff:?}");
+    assert!(stiff.compliant.abs() < 1e-3, "{stiff:?}");
+    let ratio = stiff.penetration / lab.penetration;
+    assert!((ratio - 0.1).abs() < 0.02, "penetration ratio {ratio}");
+}
+
 /// Relative energy loss of a free lateral swing over `t` seconds.
-fn swing_energy_loss(dt: f64, t: f64) -> (f64, f64) {
+fn swing_energy_loss(dt: f64, t: f64, implicitness: f64) -> (f64, f64) {
     let rig = quiet_rig();
+    let settings = RapierSettings {
+        spring_implicitness: implicitness,
+        ..settings(dt, true)
+    };
     let mut sim = RigSim::new(
         &chain_of(&rig),
         law(&rig, 0.0, 0.0),
         Drive::Torque(0.0),
-        settings(dt, true),
+        settings,
     );
     sim.displace_rotor(0.01, 0.0);
     let e_rest = {
@@ -438,7 +473,7 @@ fn swing_energy_loss(dt: f64, t: f64) -> (f64, f64) {
             &chain_of(&rig),
             law(&rig, 0.0, 0.0),
             Drive::Torque(0.0),
-            settings(dt, true),
+            settings,
         );
         r.energy()
     };
@@ -453,8 +488,11 @@ fn swing_energy_loss(dt: f64, t: f64) -> (f64, f64) {
 
 #[test]
 fn implicit_springs_lose_energy_as_backward_euler_predicts() {
-    let (loss1, est1) = swing_energy_loss(1e-4, 2.0);
-    let (loss2, est2) = swing_energy_loss(2e-4, 2.0);
+    let (loss1, est1) = swing_energy_loss(1e-4, 2.0, 1.0);
+    let (loss2, est2) = swing_energy_loss(2e-4, 2.0, 1.0);
+    // The default: twice the step with the springs half implicit, the same
+    // beta dt and so the same numerical damping as backward Euler at 1e-4.
+    let (loss_default, est_default) = swing_energy_loss(2e-4, 2.0, 0.5);
     eprintln!(
         "swing energy loss over 2 s: dt 1e-4: {:.3} % (estimate omega^2 dt t = {:.3} %), dt 2e-4: {:.3} % (estimate {:.3} %), ratio {:.3}",
         100.0 * loss1,
@@ -463,9 +501,16 @@ fn implicit_springs_lose_energy_as_backward_euler_predicts() {
         100.0 * est2,
         loss2 / loss1
     );
+    eprintln!(
+        "dt 2e-4 with beta 0.5 (the default): {:.3} % (estimate beta omega^2 dt t = {:.3} %)",
+        100.0 * loss_default,
+        50.0 * est_default
+    );
     assert!(loss1 > 0.0 && loss1 < 0.02);
     assert!((loss2 / loss1 - 2.0).abs() < 0.3);
     assert!((loss1 / est1 - 1.0).abs() < 0.3);
+    assert!((loss_default / (0.5 * est_default) - 1.0).abs() < 0.3);
+    assert!((loss_default / loss1 - 1.0).abs() < 0.2);
 }
 
 #[test]
