@@ -3,7 +3,8 @@
 //! MuJoCo by `benches/mujoco_rig.py` in its own pinned venv, both engines'
 //! real-time factors free and in sustained contact, and what each gets right.
 
-use super::rapier::{rolling_ratio_error, step_cost_with, stepping, stick_creep, CONTACT_SETTLING};
+use super::rapier::{rolling_ratio_error, step_cost_with, stick_creep, CONTACT_SETTLING};
+use crate::multibody::RapierSettings;
 use rapier3d_f64::prelude::MassMatrixAssembly;
 
 /// The MuJoCo benchmark's virtual environment: `DRILLSIM_MUJOCO_VENV`, or
@@ -122,9 +123,16 @@ pub fn against_mujoco(reps: usize) -> Result<String, String> {
                 let get = |k: &str| row.and_then(|r| r[k].as_f64()).unwrap_or(f64::NAN);
                 accuracy += &format!(
                     "  {dt:<7.1e}  {:>15.1e}  {:>13.1e}  {:>18.3}  {:>16.3}\n",
-                    stick_creep(stepping(dt, 1.0)),
+                    stick_creep(RapierSettings {
+                        dt,
+                        ..Default::default()
+                    }),
                     get("stick_creep"),
-                    100.0 * rolling_ratio_error(stepping(dt, 1.0)),
+                    100.0
+                        * rolling_ratio_error(RapierSettings {
+                            dt,
+                            ..Default::default()
+                        }),
                     100.0 * get("rolling_ratio_error")
                 );
             }

@@ -3,7 +3,10 @@
 /// Settings of the fixed-step multibody integration.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct RapierSettings {
-    /// Time step \[s\].
+    /// Time step \[s\]. The default, 2e-4, with the springs half implicit
+    /// (`spring_implicitness` 0.5), damps the rod's modes numerically as
+    /// backward Euler at 1e-4 does and keeps the shipped maps' labels
+    /// (`docs/rig-maps.md`); the rig runs 12x real time at N = 8 in contact.
     pub dt: f64,
     /// Substeps per step (Rapier's `num_solver_iterations`).
     pub substeps: usize,
@@ -22,7 +25,9 @@ pub struct RapierSettings {
     /// is taken at `q + beta h v+` (h the substep). Rapier's backward Euler is
     /// 1, which damps a mode of frequency omega by a ratio of about
     /// `beta omega h / 2`; beta < 1 is a joint damping of `-(1 - beta) k h` on
-    /// each spring (stable for every stiffness from beta > 1/3 on).
+    /// each spring (stable for every stiffness from beta > 1/3 on). The
+    /// default 0.5 at the default dt = 2e-4 is the numerical damping of
+    /// backward Euler at 1e-4.
     pub spring_implicitness: f64,
     /// Tolerance of the iteration that solves the free accelerations with
     /// Rapier's linearized (implicit) gyroscopic and Coriolis terms, relative
@@ -53,14 +58,14 @@ impl RapierSettings {
 impl Default for RapierSettings {
     fn default() -> Self {
         Self {
-            dt: 1e-4,
+            dt: 2e-4,
             substeps: 1,
             pgs_iterations: 4,
             stick_speed: 1e-3,
             gravity: true,
             frame_rate: 60.0,
             contact_numerical_damping: 0.02,
-            spring_implicitness: 1.0,
+            spring_implicitness: 0.5,
             coriolis_tolerance: 1e-6,
             coriolis_implicitness: 0.5,
         }

@@ -368,7 +368,7 @@ fn settings(c: &Checker<'_>, rr: Option<&RawRapier>) -> Result<RapierSettings, S
         return Err(c.err(
             "rapier.dt",
             settings.dt,
-            "too long for the contact: an impact lasts about 5 ms; use dt <= 1e-3 s (1e-4 s recommended)",
+            "too long for the contact: an impact lasts about 5 ms; use dt <= 1e-3 s (2e-4 s, the default, or less)",
         ));
     }
     Ok(settings)

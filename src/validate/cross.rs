@@ -45,6 +45,22 @@ pub fn whirl_metrics(s: &[Sample]) -> WhirlMetrics {
     }
 }
 
+/// The rig's step in these checks: the settings the cross-validation's
+/// tolerances were set at (dt = 1e-4, backward-Euler springs), not the faster
+/// default. The checks compare the ROM with the rig's dt -> 0 behaviour, and
+/// the 3 s rolling start of the backward-whirl check converges as O(dt): its
+/// mean normal force is about 1 % above the dt -> 0 limit at 1e-4 and 2.4 %
+/// above at the default 2e-4 (the disc's tilt during the start grows with
+/// dt), which would spend half of the check's 5 % on the step alone.
+fn reference_settings(gravity: bool) -> RapierSettings {
+    RapierSettings {
+        gravity,
+        dt: 1e-4,
+        spring_implicitness: 1.0,
+        ..RapierSettings::default()
+    }
+}
+
 /// Runs the rig from its rest state (optionally displaced and moving) and
 /// samples every 5 ms.
 fn run_rig(
@@ -55,10 +71,7 @@ fn run_rig(
     gravity: bool,
     start: impl FnOnce(&mut RigSim),
 ) -> Vec<Sample> {
-    let settings = RapierSettings {
-        gravity,
-        ..RapierSettings::default()
-    };
+    let settings = reference_settings(gravity);
     let mut sim = RigSim::new(chain, law, Drive::constant_speed(omega), settings);
     start(&mut sim);
     let every = (0.005 / sim.settings.dt).round() as usize;

@@ -388,7 +388,7 @@ fn probes() -> Vec<Probe> {
         probe("sample_rate = 1e9", &[("s.toml", format!("{g}[output]\nsample_rate = 1e9\n").as_str())], &run("s.toml"), 2, &["output.sample_rate", "2.00e9 samples", "10^8", "--allow-large"]),
         probe("duration = 1e12", &[("s.toml", &g.replace("duration = 2.0", "duration = 1e12"))], "check @s.toml", 2, &["samples", "--allow-large"]),
         probe("rk4 with 10^10 steps", &[("s.toml", format!("{g}[integrator]\nmethod = \"rk4\"\ndt = 1e-8\n[output]\nsample_rate = 1.0\n").replace("duration = 2.0", "duration = 1000.0").as_str())], "check @s.toml", 2, &["integrator.dt", "fixed steps", "--allow-large"]),
-        probe("rig run writing over 2 GB", &[("s.toml", "schema = 1\nname = \"big\"\nmodel = \"rapier\"\nduration = 3000.0\n[contact]\npair = \"rubber-aluminium\"\n[drive]\nspeed_rpm = 50.0\n[output]\nsample_rate = 10000.0\nframe_rate = 1000.0\n")], &run("s.toml"), 2, &["would write", "2.0 GB", "--allow-large"]),
+        probe("rig run writing over 2 GB", &[("s.toml", "schema = 1\nname = \"big\"\nmodel = \"rapier\"\nduration = 3000.0\n[rapier]\ndt = 1e-4\n[contact]\npair = \"rubber-aluminium\"\n[drive]\nspeed_rpm = 50.0\n[output]\nsample_rate = 10000.0\nframe_rate = 1000.0\n")], &run("s.toml"), 2, &["would write", "2.0 GB", "--allow-large"]),
         probe("sweep point too large", &[("s.toml", &SWEEP.replace("drive.speed_rpm = [40.0, 80.0]", "output.sample_rate = [100.0, 1e9]"))], "sweep @s.toml --out @o --quiet", 2, &["sweep (output.sample_rate)", "grid point 1", "--allow-large"]),
     ];
     p
