@@ -45,9 +45,11 @@ pub fn whirl_metrics(s: &[Sample]) -> WhirlMetrics {
     }
 }
 
-/// The rig's step in these checks: the settings the cross-validation's
-/// tolerances were set at (dt = 1e-4, backward-Euler springs), not the faster
-/// default. The checks compare the ROM with the rig's dt -> 0 behaviour, and
+/// The rig's step in the time-domain checks ([`run_rig`]): the settings the
+/// cross-validation's tolerances were set at (dt = 1e-4, backward-Euler
+/// springs), not the faster default (the speed sweeps, which compare phase
+/// labels, run the rig at the default step, which keeps the maps' labels).
+/// These checks compare the ROM with the rig's dt -> 0 behaviour, and
 /// the 3 s rolling start of the backward-whirl check converges as O(dt): its
 /// mean normal force is about 1 % above the dt -> 0 limit at 1e-4 and 2.4 %
 /// above at the default 2e-4 (the disc's tilt during the start grows with
