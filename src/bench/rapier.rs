@@ -586,6 +586,10 @@ pub fn accuracy_report(acc: &[Accuracy]) -> String {
             a.lateral_damping,
             a.torsional_damping
         );
+        let default = RapierSettings::default();
+        if a.dt == default.dt && a.spring_implicitness == default.spring_implicitness {
+            s.insert_str(s.len() - 1, "  (default)");
+        }
     }
     s
 }
