@@ -6,7 +6,7 @@ pub struct RapierSettings {
     /// Time step \[s\]. The default, 2e-4, with the springs half implicit
     /// (`spring_implicitness` 0.5), damps the rod's modes numerically as
     /// backward Euler at 1e-4 does and keeps the shipped maps' labels
-    /// (`docs/rig-maps.md`); the rig runs 12x real time at N = 8 in contact.
+    /// (`docs/rig-maps.md`); the rig runs about 11x real time at N = 8 in sustained contact.
     pub dt: f64,
     /// Substeps per step (Rapier's `num_solver_iterations`).
     pub substeps: usize,
