@@ -1,9 +1,11 @@
 //! The exact reduced-order model, with parameters identified from the rig,
 //! against the rig: sustained backward whirl, free whirl without contact, and
 //! a sweep over the drive speed through the contact band (both engines from
-//! rest at each speed, with and without gravity: with it, the imbalance's
-//! weight tilts the rig's hanging disc, a moment the planar ROM lacks).
+//! an ensemble of starts at each speed, [`super::speed_sweep`], with and
+//! without gravity: with it, the imbalance's weight tilts the rig's hanging
+//! disc, a moment the planar ROM lacks).
 
+use super::speed_sweep::{rom_again, speed_sweep, speed_sweep_checks, SpeedSweep, STARTS};
 use super::{Check, Tolerance};
 use crate::model::contact::{ContactLaw, ContactState, FrictionLaw};
 use crate::model::drive::Drive;
@@ -175,207 +177,6 @@ pub fn backward_whirl_runs(
     );
     let rom = run_rom(&text);
     (rig, rom, text)
-}
-
-/// One drive speed of [`speed_sweep`]: what each engine did.
-#[derive(Debug, Clone)]
-pub struct SpeedPair {
-    /// Drive speed \[rpm\].
-    pub rpm: f64,
-    /// The rig's run.
-    pub rig: crate::sweep::PointResult,
-    /// The identified ROM's run.
-    pub rom: crate::sweep::PointResult,
-}
-
-/// How a ROM-vs-rig speed sweep runs: the lab rig and the ROM identified
-/// from it, rubber-aluminium, `m_b` of the identification, both from rest at
-/// each speed (independent runs).
-#[derive(Debug, Clone, Copy)]
-pub struct SpeedSweep<'a> {
-    /// Drive speeds \[rpm\].
-    pub speeds: &'a [f64],
-    /// Simulated time per run \[s\].
-    pub duration: f64,
-    /// Start of the statistics window \[s\].
-    pub transient: f64,
-    /// Gravity on the rig (identify the ROM with the same setting).
-    pub gravity: bool,
-    /// The ROM's contact damping \[N s/m\] (the rig's is zero).
-    pub rom_damping: f64,
-}
-
-/// The scenario texts (rig, ROM) of a [`SpeedSweep`].
-pub fn speed_sweep_texts(id: &Identified, sw: &SpeedSweep) -> (String, String) {
-    let tail = format!(
-        "[output]\nsample_rate = 200.0\ntransient = {:?}\n\n[sweep]\nmode = \"independent\"\ndrive.speed_rpm = {:?}\n",
-        sw.transient, sw.speeds
-    );
-    let rig = format!(
-        "schema = 1\nname = \"cross-sweep-rig\"\nmodel = \"rapier\"\nduration = {:?}\n\n\
-         [rig]\nm_b = {:?}\n\n[contact]\nlaw = \"switch\"\npair = \"rubber-aluminium\"\n\n\
-         [drive]\nspeed_rpm = 60.0\n\n[rapier]\ngravity = {}\n\n{tail}",
-        sw.duration, id.params.m_b, sw.gravity
-    );
-    let contact = format!(
-        "law = \"switch\"\npair = \"rubber-aluminium\"\ndamping = {:?}",
-        sw.rom_damping
-    );
-    let rom = crate::reduce::rom_scenario_with_contact(id, "lab rig", "rom.exact3", 60.0, &contact)
-        .replace("duration = 60.0", &format!("duration = {:?}", sw.duration))
-        + "\n"
-        + &tail;
-    (rig, rom)
-}
-
-/// Runs every point of a sweep scenario's grid from its initial state, in
-/// parallel; results in grid order.
-fn run_grid(text: &str, name: &str) -> Vec<crate::sweep::PointResult> {
-    let sc = crate::run::load_text(text, name, name).expect("a valid sweep scenario");
-    crate::sweep::run_in_memory(&crate::sweep::grid::expand(&sc).expect("a valid grid"))
-}
-
-/// Both engines at each drive speed of a [`SpeedSweep`] (runs in parallel,
-/// results in speed order).
-pub fn speed_sweep(id: &Identified, sw: &SpeedSweep) -> Vec<SpeedPair> {
-    let (rig_text, rom_text) = speed_sweep_texts(id, sw);
-    let (rig, rom) = rayon::join(
-        || run_grid(&rig_text, "cross-sweep-rig"),
-        || run_grid(&rom_text, "cross-sweep-rom"),
-    );
-    pair_up(sw.speeds, rig, rom)
-}
-
-/// The ROM's runs of `sw` again (its `rom_damping`, say), beside the rig's
-/// runs of `pairs` (made with the same speeds).
-pub fn rom_again(pairs: &[SpeedPair], id: &Identified, sw: &SpeedSweep) -> Vec<SpeedPair> {
-    let (_, rom_text) = speed_sweep_texts(id, sw);
-    let rom = run_grid(&rom_text, "cross-sweep-rom");
-    pair_up(
-        sw.speeds,
-        pairs.iter().map(|p| p.rig.clone()).collect(),
-        rom,
-    )
-}
-
-fn pair_up(
-    speeds: &[f64],
-    rig: Vec<crate::sweep::PointResult>,
-    rom: Vec<crate::sweep::PointResult>,
-) -> Vec<SpeedPair> {
-    speeds
-        .iter()
-        .zip(rig.into_iter().zip(rom))
-        .map(|(&rpm, (rig, rom))| SpeedPair { rpm, rig, rom })
-        .collect()
-}
-
-/// The speed-sweep checks: contact onset and top of the contact band, label
-/// and contact-fraction agreement, with the per-speed table as detail.
-fn speed_sweep_checks(pairs: &[SpeedPair], step: f64, tag: &str, setting: &str) -> Vec<Check> {
-    use crate::sweep::PointResult;
-    let contact = |r: &PointResult| r.metrics.as_ref().map_or(f64::NAN, |m| m.contact_fraction);
-    let label = |r: &PointResult| {
-        r.metrics
-            .as_ref()
-            .map_or_else(|| r.status.name().to_string(), |m| m.label.clone())
-    };
-    let band = |f: &dyn Fn(&SpeedPair) -> &PointResult| {
-        let touching: Vec<f64> = pairs
-            .iter()
-            .filter(|p| contact(f(p)) > 0.01)
-            .map(|p| p.rpm)
-            .collect();
-        (
-            touching.first().copied().unwrap_or(f64::NAN),
-            touching.last().copied().unwrap_or(f64::NAN),
-        )
-    };
-    let (rig_on, rig_top) = band(&|p| &p.rig);
-    let (rom_on, rom_top) = band(&|p| &p.rom);
-    let agree = pairs
-        .iter()
-        .filter(|p| label(&p.rig) == label(&p.rom))
-        .count() as f64
-        / pairs.len().max(1) as f64;
-    let dc = pairs
-        .iter()
-        .map(|p| (contact(&p.rig) - contact(&p.rom)).abs())
-        .sum::<f64>()
-        / pairs.len().max(1) as f64;
-    let mut table = format!(
-        "Both engines from rest at each speed (lab rig, 28 g, rubber-aluminium, {setting}; the ROM is `rom.exact3` identified from the rig).\n\n\
-         | drive [rpm] | rig label | ROM label | rig contact | ROM contact | rig stick | ROM stick | rig whirl/drive | ROM whirl/drive | rig rho max [mm] | ROM rho max [mm] |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|\n"
-    );
-    for p in pairs {
-        let m = |r: &PointResult, f: fn(&crate::analysis::Metrics) -> f64| {
-            r.metrics.as_ref().map_or(f64::NAN, f)
-        };
-        table += &format!(
-            "| {:.0} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.2} |\n",
-            p.rpm,
-            label(&p.rig),
-            label(&p.rom),
-            contact(&p.rig),
-            contact(&p.rom),
-            m(&p.rig, |m| m.stick_fraction),
-            m(&p.rom, |m| m.stick_fraction),
-            m(&p.rig, |m| m.whirl_over_drive),
-            m(&p.rom, |m| m.whirl_over_drive),
-            1e3 * m(&p.rig, |m| m.rho_max),
-            1e3 * m(&p.rom, |m| m.rho_max),
-        );
-    }
-    let speeds = format!(
-        "{:.0}-{:.0} rpm in steps of {step:.0}",
-        pairs.first().map_or(0.0, |p| p.rpm),
-        pairs.last().map_or(0.0, |p| p.rpm)
-    );
-    let edge = "the ROM's lateral mode is identified from the rig's (frequency within 0.3 %), so its band edges should fall on the rig's to within one grid step";
-    vec![
-        Check::new(
-            SUITE,
-            format!("sweep-contact-onset-{tag}"),
-            "lowest drive speed with contact (> 1 % of the time) of the ROM [rpm]",
-            rom_on,
-            rig_on,
-            format!("the rig's, {speeds}, both from rest, {setting}"),
-            Tolerance::Absolute { value: step },
-            edge,
-        ),
-        Check::new(
-            SUITE,
-            format!("sweep-contact-top-{tag}"),
-            "highest drive speed with contact of the ROM [rpm]",
-            rom_top,
-            rig_top,
-            format!("the rig's, {speeds}"),
-            Tolerance::Absolute { value: step },
-            edge,
-        ),
-        Check::new(
-            SUITE,
-            format!("sweep-label-agreement-{tag}"),
-            "fraction of the speeds where both engines get the same phase label",
-            agree,
-            0.8,
-            format!("every speed alike, {speeds}"),
-            Tolerance::AtLeast,
-            "the label at a band edge may flip with a percent in critical speed or a few ms in the impact sequence (8 of 10)",
-        )
-        .with_detail(table),
-        Check::new(
-            SUITE,
-            format!("sweep-contact-fraction-{tag}"),
-            "mean |difference| of the contact fraction over the speeds",
-            dc,
-            0.1,
-            "the rig's contact fraction at each speed",
-            Tolerance::AtMost,
-            "one speed of the band flipping costs 1/N of the mean; 0.1 is one in ten",
-        ),
-    ]
 }
 
 /// The slowest drive speed at which rolling backward whirl can last:
@@ -558,9 +359,10 @@ pub fn checks(fast: bool, outputs: Option<&Path>, progress: &mut dyn FnMut(&str)
         out.extend(rolling_existence_checks(&chain, &id, progress));
         let (from, step) = (48.0, 4.0);
         let speeds: Vec<f64> = (0..10).map(|k| from + step * k as f64).collect();
-        progress("cross: both engines at 10 drive speeds, 48-84 rpm, 30 s each from rest (rig: about 80 s on 2 cores)");
+        progress("cross: both engines at 10 drive speeds, 48-84 rpm, 30 s each from 8 starts (rig: about 4 min on 2 cores)");
         let sw = SpeedSweep {
             speeds: &speeds,
+            starts: &STARTS,
             duration: 30.0,
             transient: 10.0,
             gravity: true,

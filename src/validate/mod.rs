@@ -10,7 +10,8 @@
 //!   rolling backward-whirl ratio;
 //! - [`cross`]: the exact ROM (parameters identified from the rig) against
 //!   the rig, without contact, in sustained backward whirl, and per drive
-//!   speed of a sweep (contact band, labels), with and without gravity;
+//!   speed of a sweep (contact band, labels; [`speed_sweep`]: an ensemble
+//!   of starts at each speed), with and without gravity;
 //! - [`experiments`]: the rig against the observations of Ch. 2 and Fig. 4.1;
 //! - [`dissertation`]: the dissertation's statements about its own ROM
 //!   results (Sec. 3.4.2, Fig. 3.12).
@@ -22,6 +23,7 @@
 pub mod cross;
 pub mod dissertation;
 pub mod experiments;
+pub mod speed_sweep;
 pub mod theory;
 
 use serde::Serialize;
