@@ -121,18 +121,15 @@ pub fn against_mujoco(reps: usize) -> Result<String, String> {
             }
             if n == 8 {
                 let get = |k: &str| row.and_then(|r| r[k].as_f64()).unwrap_or(f64::NAN);
+                let base = RapierSettings {
+                    dt,
+                    ..Default::default()
+                };
                 accuracy += &format!(
                     "  {dt:<7.1e}  {:>15.1e}  {:>13.1e}  {:>18.3}  {:>16.3}\n",
-                    stick_creep(RapierSettings {
-                        dt,
-                        ..Default::default()
-                    }),
+                    stick_creep(base),
                     get("stick_creep"),
-                    100.0
-                        * rolling_ratio_error(RapierSettings {
-                            dt,
-                            ..Default::default()
-                        }),
+                    100.0 * rolling_ratio_error(base),
                     100.0 * get("rolling_ratio_error")
                 );
             }

@@ -568,9 +568,11 @@ pub fn accuracy_report(acc: &[Accuracy]) -> String {
          rolling K_p: against -d/(D-d+2 delta), delta the rim's penetration F_n/K_p; slip: share of the rolling contact in the slip state, against dt = 5e-5)\n  \
          dt [s]   beta  lateral K [%]  contact K [%]  impact [%]  COR    COR(2.5e-5)  rolling [%]  rolling K_p [%]  creep [m/s]  slip [%]  slip(5e-5)  zeta lateral  zeta torsion\n",
     );
+    let default = RapierSettings::default();
     for a in acc {
+        let is_default = a.dt == default.dt && a.spring_implicitness == default.spring_implicitness;
         s += &format!(
-            "  {:<7.1e}  {:>4.2}  {:>13.3}  {:>13.3}  {:>10.2}  {:>5.3}  {:>11.3}  {:>11.3}  {:>15.3}  {:>11.1e}  {:>8.1}  {:>10.1}  {:>12.2e}  {:>12.2e}\n",
+            "  {:<7.1e}  {:>4.2}  {:>13.3}  {:>13.3}  {:>10.2}  {:>5.3}  {:>11.3}  {:>11.3}  {:>15.3}  {:>11.1e}  {:>8.1}  {:>10.1}  {:>12.2e}  {:>12.2e}{}\n",
             a.dt,
             a.spring_implicitness,
             100.0 * a.lateral_stiffness_error,
@@ -584,12 +586,9 @@ pub fn accuracy_report(acc: &[Accuracy]) -> String {
             100.0 * a.rolling_slip_share,
             100.0 * a.rolling_slip_share_small_dt,
             a.lateral_damping,
-            a.torsional_damping
+            a.torsional_damping,
+            if is_default { "  (default)" } else { "" }
         );
-        let default = RapierSettings::default();
-        if a.dt == default.dt && a.spring_implicitness == default.spring_implicitness {
-            s.insert_str(s.len() - 1, "  (default)");
-        }
     }
     s
 }
