@@ -22,7 +22,9 @@
 //!    interface, run statistics and the output schedule.
 //! 3. [`analysis`] (pure functions of records) and [`rig`] (the physical
 //!    rig, its URDF writer and reader, the discretized [`rig::chain::Chain`]).
-//! 4. [`rom`] and [`multibody`]: the two engines.
+//! 4. [`rom`] and [`multibody`]: the two engines; [`continuation`]: the
+//!    steady states of their hybrid systems, with stability, continued in a
+//!    parameter.
 //! 5. [`sink`]: CSV, summary, frames, Rerun recordings (and the one atomic writer);
 //!    [`progress`]: progress on stderr (a bar on a terminal, plain lines otherwise), a sink too.
 //! 6. [`scenario`]: scenario files, parsed (only) and checked, one module per table.
@@ -41,6 +43,7 @@ pub mod analysis;
 pub mod bench;
 pub mod calibrate;
 pub mod cli;
+pub mod continuation;
 pub mod eigen;
 pub mod exit;
 pub mod interrupt;

@@ -25,18 +25,19 @@ use differential_equations::error::Error;
 use differential_equations::interpolate::Interpolation;
 use differential_equations::ode::ODE;
 
-/// The Butcher tableau of DOP853 with its dense-output extension.
-struct Tableau {
-    c: [f64; 16],
-    a: [[f64; 16]; 16],
-    b: [f64; 12],
-    bh: [f64; 12],
-    er: [f64; 12],
-    bi7: [[f64; 16]; 16],
+/// The Butcher tableau of DOP853 with its dense-output extension (also the
+/// continuation's variational integrator, `crate::continuation::flow`).
+pub(crate) struct Tableau {
+    pub(crate) c: [f64; 16],
+    pub(crate) a: [[f64; 16]; 16],
+    pub(crate) b: [f64; 12],
+    pub(crate) bh: [f64; 12],
+    pub(crate) er: [f64; 12],
+    pub(crate) bi7: [[f64; 16]; 16],
 }
 
 /// The coefficients of Hairer's `dop853.f` (as in `differential-equations`' tableau).
-fn tableau() -> Tableau {
+pub(crate) fn tableau() -> Tableau {
     let mut c = [0.0; 16];
     let mut a = [[0.0; 16]; 16];
     let mut b = [0.0; 12];

@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 /// - `model`: value types of the physics (parameters, contact law, drive);
 /// - `record`: the sample stream, its sinks' interface, run statistics;
 /// - `analysis`, `rig`: pure functions of records; the rig's description;
-/// - `rom`, `multibody`: the two engines;
+/// - `rom`, `multibody`: the two engines; `continuation`: their steady states;
 /// - `sink`, `progress`: CSV, summary, frames, Rerun; progress on stderr (a sink);
 /// - `scenario`: parsing (only) of scenario files;
 /// - `plot`, `reduce`, `eigen`: built from records and scenarios, and the
@@ -33,7 +33,7 @@ pub const LAYERS: [&[&str]; 11] = [
     &["model", "exit", "interrupt"],
     &["record"],
     &["analysis", "rig"],
-    &["rom", "multibody"],
+    &["rom", "multibody", "continuation"],
     &["sink", "progress"],
     &["scenario"],
     &["plot", "reduce", "eigen"],
