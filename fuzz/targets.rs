@@ -121,3 +121,39 @@ fn base_of(g: &Grid) -> scenario::Scenario {
     sc.sweep = Some(g.spec.clone());
     sc
 }
+
+/// The nominal lab rig's file (the rig a spec's candidates are built on).
+const LAB_RIG_TOML: &str = include_str!("../models/lab-rig-nominal.toml");
+
+/// The calibration spec reader (`drillsim calibrate SPEC`): parse and check
+/// a spec, then build its first and last candidate rigs on the nominal lab
+/// rig (what a calibration does before any run).
+pub fn calibration_spec(data: &[u8]) {
+    use drillsim::calibrate::{candidate, spec::Spec};
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    let file = std::path::Path::new("fuzz-spec.toml");
+    match Spec::from_text(text, file) {
+        Err(e) => {
+            assert!(
+                e.starts_with("fuzz-spec.toml"),
+                "the error names the file: {e}"
+            );
+            assert!(e.len() < 4096, "a refusal stays short: {} bytes", e.len());
+        }
+        Ok(spec) => {
+            // The name is a path component (it names the output folder and
+            // the calibrated rig's files).
+            assert!(drillsim::scenario::name::check(&spec.name).is_ok());
+            let points = spec.points();
+            assert!(!points.is_empty() && points.len() <= drillsim::calibrate::spec::MAX_POINTS);
+            let base: toml::Value = toml::from_str(LAB_RIG_TOML).expect("the lab rig parses");
+            for values in [points.first(), points.last()].into_iter().flatten() {
+                if let Err(e) = candidate(&base, &spec, values) {
+                    assert!(e.len() < 4096, "a refusal stays short: {} bytes", e.len());
+                }
+            }
+        }
+    }
+}

@@ -54,6 +54,12 @@ impl From<SweepError> for Failure {
     }
 }
 
+/// Handles SIGINT and SIGTERM ([`crate::interrupt::install`]).
+fn stop_on_signals(stop: crate::interrupt::Stop) -> Result<(), Failure> {
+    crate::interrupt::install(stop)
+        .map_err(|e| io_failed(format!("cannot handle SIGINT and SIGTERM: {e}")))
+}
+
 /// Loads a scenario file; a refusal carries the hint to `drillsim check`.
 pub fn load(path: &Path) -> Result<Scenario, Failure> {
     run::load(path).map_err(|e| {
@@ -122,8 +128,15 @@ pub fn run(
         scs.push(load(p)?);
     }
     run::distinct_names(&scs).map_err(refused)?;
-    if let Some(f) = opts.frame_rate.filter(|f| !(f.is_finite() && *f > 0.0)) {
-        return Err(refused(format!("--frame-rate {f}: must be > 0")));
+    if let Some(f) = opts.frame_rate {
+        use crate::scenario::{check, output};
+        check::option(
+            "--frame-rate",
+            "output.frame_rate",
+            f,
+            output::FRAME_RATE_RULE,
+        )
+        .map_err(refused)?;
     }
     let (root, dirs) = run::output_dirs(&scs, out);
     // The command line's recording takes every run; without it, each
@@ -134,6 +147,11 @@ pub fn run(
         let recorded = plans.iter().any(|p| p.runs.contains(&i));
         let rate = opts.frame_rate.unwrap_or(sc.frame_rate);
         estimate(sc, rate, (recorded, opts.plots), opts.allow_large, false)?;
+        if dirs[i] != root {
+            // A run's folder under the root (`out/NAME`) is drillsim's to
+            // name: never a link.
+            guard::check_subfolder(&root, Path::new(&sc.name)).map_err(refused)?;
+        }
         guard::check_folder(&dirs[i], &guard::RUN_FILES).map_err(refused)?;
     }
     let mut lock_dirs: Vec<&Path> = dirs.iter().map(PathBuf::as_path).collect();
@@ -141,7 +159,7 @@ pub fn run(
         lock_dirs.push(&root);
     }
     let locks = guard::lock_all(&lock_dirs).map_err(locked)?;
-    crate::interrupt::install().map_err(|e| io_failed(format!("cannot handle SIGINT: {e}")))?;
+    stop_on_signals(crate::interrupt::Stop::Graceful)?;
     let recordings = match open_recordings(plans, &scs) {
         Ok(r) => r,
         Err(f) => {
@@ -200,7 +218,7 @@ pub fn sweep(
         shard,
         progress: crate::progress::Mode::detect(quiet),
     };
-    crate::interrupt::install().map_err(|e| io_failed(format!("cannot handle SIGINT: {e}")))?;
+    stop_on_signals(crate::interrupt::Stop::Graceful)?;
     let r = sweep::sweep_large(&sc, &opts, allow_large)?;
     r.warnings.iter().for_each(|w| eprintln!("warning: {w}"));
     print!("{}", r.text(&dir));
@@ -220,6 +238,7 @@ pub fn sweep(
 
 /// `drillsim merge`: joins the shard folders of one sweep into `out`.
 pub fn merge(dirs: &[PathBuf], out: Option<PathBuf>) -> Result<(), Failure> {
+    stop_on_signals(crate::interrupt::Stop::Immediate)?;
     let out = out.unwrap_or_else(|| dirs[0].clone());
     let (r, missing) = sweep::merge(dirs, &out)?;
     if let Some(first) = missing.points.first() {
@@ -255,6 +274,7 @@ pub fn eigen(scenario: &Path, contact: bool, json: bool) -> Result<(), Failure> 
 /// `drillsim model`: writes a rig (default: the lab rig) as URDF, or with
 /// `provenance` the table of where its parameters come from.
 pub fn model(rig_file: Option<&Path>, out: Option<&Path>, provenance: bool) -> Result<(), Failure> {
+    stop_on_signals(crate::interrupt::Stop::Immediate)?;
     let out = out
         .map(guard::check_user_target)
         .transpose()
@@ -278,6 +298,9 @@ pub fn model(rig_file: Option<&Path>, out: Option<&Path>, provenance: bool) -> R
 
 /// `drillsim validate`: runs a suite and writes its reports into `out`.
 pub fn validate(suite: &str, out: &Path, fast: bool, quiet: bool) -> Result<(), Failure> {
+    // Every file the suite will write, checked before it runs.
+    guard::check_folder(out, &validate::OUTPUT_FILES).map_err(refused)?;
+    stop_on_signals(crate::interrupt::Stop::Immediate)?;
     guard::create_folder(out).map_err(io_failed)?;
     let _lock = guard::FolderLock::acquire(out).map_err(locked)?;
     let start = std::time::Instant::now();
@@ -324,10 +347,22 @@ pub fn reduce(
         .transpose()
         .map_err(refused)?;
     let out = out.as_deref();
-    let chain = rig::urdf::read(urdf).map_err(refused)?;
+    stop_on_signals(crate::interrupt::Stop::Immediate)?;
+    // The options first, by the rules of the scenario keys they write.
+    {
+        use crate::scenario::{check, drive};
+        check::option(
+            "--speed-rpm",
+            "drive.speed_rpm",
+            speed_rpm,
+            drive::SPEED_RULE,
+        )
+        .map_err(refused)?;
+    }
     if crate::model::contact::friction_pair(pair).is_none() {
         return Err(refused(format!("--pair {pair}: unknown friction pair (aluminium-aluminium, rubber-aluminium, rubber-rubber)")));
     }
+    let chain = rig::urdf::read(urdf).map_err(refused)?;
     let mode = crate::progress::Mode::detect(quiet);
     if mode != crate::progress::Mode::Off {
         eprintln!(
@@ -433,7 +468,7 @@ pub fn calibrate(
         threads: sweep::limits::cap_threads(threads, |m| eprintln!("warning: {m}")),
         progress: crate::progress::Mode::detect(quiet),
     };
-    crate::interrupt::install().map_err(|e| io_failed(format!("cannot handle SIGINT: {e}")))?;
+    stop_on_signals(crate::interrupt::Stop::Graceful)?;
     let cal = calibrate::calibrate(&s, &text, &opts).map_err(fail)?;
     let best = &cal.evaluations[cal.best];
     println!(

@@ -17,7 +17,7 @@
 //!
 //! 1. [`model`]: the lumped parameters, the contact law, the drive;
 //!    [`exit`]: the exit codes by class; [`interrupt`]: the stop request of
-//!    SIGINT/SIGTERM.
+//!    SIGINT/SIGTERM; [`fsio`]: the bounded reader of every file read.
 //! 2. [`record`]: the one sample type every engine emits, the [`record::Sink`]
 //!    interface, run statistics and the output schedule.
 //! 3. [`analysis`] (pure functions of records) and [`rig`] (the physical
@@ -43,6 +43,7 @@ pub mod calibrate;
 pub mod cli;
 pub mod eigen;
 pub mod exit;
+pub mod fsio;
 pub mod interrupt;
 pub mod model;
 pub mod multibody;

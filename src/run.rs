@@ -472,7 +472,8 @@ pub fn distinct_names(scs: &[Scenario]) -> Result<(), String> {
 /// on one line (JSON Lines: one line per run).
 pub fn summary_line(dir: &Path) -> std::io::Result<String> {
     let path = dir.join("summary.json");
-    let text = std::fs::read(&path).map_err(crate::exit::at("read", &path))?;
+    let text = crate::fsio::read_back(&path, crate::fsio::READ_BACK_MAX)?
+        .ok_or_else(|| crate::exit::io_at("read", &path, std::io::ErrorKind::NotFound.into()))?;
     let v: serde_json::Value = serde_json::from_slice(&text).map_err(std::io::Error::other)?;
     Ok(format!("{v}\n"))
 }

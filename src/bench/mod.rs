@@ -155,8 +155,9 @@ pub fn figs_grid(
     let t = Instant::now();
     let r = crate::sweep::sweep(&sc, &opts).map_err(|e| e.to_string());
     let wall = t.elapsed().as_secs_f64();
-    let steps = std::fs::read(out.join("sweep.json"))
+    let steps = crate::fsio::read_back(&out.join("sweep.json"), crate::fsio::READ_BACK_MAX)
         .ok()
+        .flatten()
         .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
         .and_then(|v| v["steps"].as_u64())
         .unwrap_or(0);

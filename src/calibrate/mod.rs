@@ -144,6 +144,33 @@ pub fn candidate(base: &toml::Value, spec: &Spec, values: &[f64]) -> Result<Rig,
     Ok(rig)
 }
 
+/// Checks that each free parameter sets a value of its own: the candidate
+/// `rig` (at `values`), written back as a rig file, holds each parameter's
+/// value under the parameter's key. A key that another key aliases (two
+/// spellings of one field) or that the rig does not read from its file is
+/// refused before any run.
+fn check_keys(spec: &Spec, rig: &Rig, values: &[f64]) -> Result<(), String> {
+    let doc = toml::Value::try_from(rig).map_err(|e| format!("the candidate rig: {e}"))?;
+    for (p, x) in spec.parameters.iter().zip(values) {
+        let (table, field) = p.key.split_once('.').unwrap_or((&p.key, ""));
+        let held = doc.get(table).and_then(|t| t.get(field));
+        let same = match held {
+            Some(toml::Value::Float(v)) => v.to_bits() == x.to_bits(),
+            Some(toml::Value::Integer(v)) => *v == x.round() as i64,
+            _ => false,
+        };
+        if !same {
+            return Err(format!(
+                "parameter `{}` = {x}: the candidate rig does not hold this value under `{}` (it holds {}): the key aliases another parameter's value or is not a value of the rig file; give each physical value once, under its own key",
+                p.key,
+                p.key,
+                held.map(|v| v.to_string()).unwrap_or_else(|| "nothing".into())
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// The observations' metrics on `rig` (NaN where a run diverged); `None`
 /// if a run was interrupted (nothing is kept of the candidate).
 fn evaluate(
@@ -192,7 +219,7 @@ struct Inputs {
 
 fn inputs(spec: &Spec) -> Result<Inputs, Error> {
     let read = |path: &Path, what: &str| {
-        crate::rig::urdf::checks::read_bounded(path, what)
+        crate::fsio::read_bounded(path, what)
             .map_err(|e| Error::input(format!("{}: {e}", path.display())))
     };
     let rig_text = read(&spec.rig, "a rig")?;
@@ -265,7 +292,10 @@ pub fn calibrate(spec: &Spec, spec_text: &str, opts: &Options) -> Result<Calibra
         .map_err(|e| Error::input(format!("{}: {e}", spec.rig.display())))?;
     let texts: Vec<&str> = scenarios.iter().map(|(t, _)| t.as_str()).collect();
     let identity = store::Identity::of(spec_text, &rig_text, &texts);
-    let folder = store::Folder::open(&opts.out, &identity)?;
+    check_keys(spec, &rigs[0], &points[0])
+        .map_err(|e| Error::input(format!("{}: {e}", spec.rig.display())))?;
+    let rig_name = format!("{}{}", spec.name, spec::RIG_SUFFIX);
+    let folder = store::Folder::open(&opts.out, &identity, &rig_name, points.len())?;
     let kept = folder.kept(&points)?;
     let parsed: Vec<Parsed> = scenarios.into_iter().map(|(_, p)| p).collect();
     // Progress in runs (one per observation and candidate) of the
@@ -377,7 +407,7 @@ pub fn result(spec: &Spec, evaluations: Vec<Evaluation>, rigs: &[Rig]) -> Calibr
             },
         );
     }
-    rig.name = format!("{}-calibrated", spec.name);
+    rig.name = format!("{}{}", spec.name, spec::RIG_SUFFIX);
     Calibration {
         name: spec.name.clone(),
         evaluations,
@@ -391,7 +421,7 @@ pub fn result(spec: &Spec, evaluations: Vec<Evaluation>, rigs: &[Rig]) -> Calibr
 /// Reads the spec at `path` (for `drillsim calibrate`); its text is the
 /// output folder's identity.
 pub fn load(path: &Path) -> Result<(Spec, String), Error> {
-    let text = crate::rig::urdf::checks::read_bounded(path, "a calibration spec")
+    let text = crate::fsio::read_bounded(path, "a calibration spec")
         .map_err(|e| Error::input(format!("{}: {e}", path.display())))?;
     let spec = Spec::from_text(&text, path).map_err(Error::input)?;
     Ok((spec, text))

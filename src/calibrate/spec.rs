@@ -24,6 +24,9 @@
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
+/// What the calibrated rig's name adds to the spec's name.
+pub const RIG_SUFFIX: &str = "-calibrated";
+
 /// The largest grid a spec may ask for (points = product of the counts).
 pub const MAX_POINTS: usize = 4096;
 
@@ -175,12 +178,37 @@ impl Spec {
 
     /// The rules a spec follows.
     pub fn check(&self) -> Result<(), String> {
+        // The name becomes the default folder (`out/calibrate/NAME`) and the
+        // calibrated rig's files (`NAME-calibrated.toml`, `.urdf`): one
+        // path component, as every name that becomes a path.
+        crate::scenario::name::check(&self.name).map_err(|rule| {
+            format!(
+                "`name` = {}: {rule}",
+                crate::scenario::name::shown(&self.name)
+            )
+        })?;
+        // With the suffix `-calibrated` the rig's name must still be a name.
+        let rig = format!("{}{RIG_SUFFIX}", self.name);
+        crate::scenario::name::check(&rig).map_err(|rule| {
+            format!(
+                "`name` = {}: the calibrated rig `{rig}` is no name ({rule}); shorten `name` to at most {} characters",
+                crate::scenario::name::shown(&self.name),
+                crate::scenario::name::MAX_LEN - RIG_SUFFIX.len()
+            )
+        })?;
         if self.parameters.is_empty() || self.observations.is_empty() {
             return Err("a spec needs at least one [[parameter]] and one [[observation]]".into());
         }
         let mut points = 1usize;
-        for p in &self.parameters {
+        for (n, p) in self.parameters.iter().enumerate() {
             let k = &p.key;
+            if let Some(first) = self.parameters[..n].iter().position(|q| q.key == *k) {
+                return Err(format!(
+                    "parameter `{k}` is free twice ([[parameter]] {} and {}): each rig-file key may be one free parameter only; remove one",
+                    first + 1,
+                    n + 1
+                ));
+            }
             let parts: Vec<&str> = k.split('.').collect();
             if parts.len() != 2 || parts.iter().any(|s| s.is_empty()) {
                 return Err(format!(

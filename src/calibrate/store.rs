@@ -51,6 +51,11 @@ fn number(s: &str, path: &Path) -> Result<f64, Error> {
         .map_err(|_| Error::input(format!("{}: `{s}` is not a number", path.display())))
 }
 
+/// The file of candidate `i` in `points/`.
+fn point_name(i: usize) -> String {
+    format!("{i:05}.json")
+}
+
 /// The output folder, locked while the calibration runs.
 #[derive(Debug)]
 pub struct Folder {
@@ -62,17 +67,31 @@ pub struct Folder {
 pub const FILES: [&str; 3] = ["manifest.json", "calibration.json", "calibration.md"];
 
 impl Folder {
-    /// Creates or reopens `dir` for a calibration of `identity`: refused if
-    /// it holds another calibration or a file where one is to be written.
-    pub fn open(dir: &Path, identity: &Identity) -> Result<Folder, Error> {
-        guard::check_folder(dir, &FILES).map_err(Error::input)?;
+    /// Creates or reopens `dir` for a calibration of `identity` with
+    /// `points` candidates whose calibrated rig is `rig_name`: refused
+    /// before any work if it holds another calibration, or anything but a
+    /// regular file (a link, a FIFO, ...) where one of its files is to be
+    /// written (the outputs, `RIG.toml`, `RIG.urdf`, `points/` and each
+    /// point file, with their temporaries).
+    pub fn open(
+        dir: &Path,
+        identity: &Identity,
+        rig_name: &str,
+        points: usize,
+    ) -> Result<Folder, Error> {
+        let rig_files = [format!("{rig_name}.toml"), format!("{rig_name}.urdf")];
+        let mut names: Vec<&str> = FILES.to_vec();
+        names.extend(rig_files.iter().map(String::as_str));
+        guard::check_folder(dir, &names).map_err(Error::input)?;
+        let files: Vec<String> = (0..points).map(point_name).collect();
+        guard::check_files_below(dir, Path::new("points"), &files).map_err(Error::input)?;
         let lock = FolderLock::acquire(dir).map_err(|e| Error {
             exit: e.exit(),
             msg: e.to_string(),
         })?;
         let manifest = dir.join("manifest.json");
-        match std::fs::read(&manifest) {
-            Ok(bytes) => {
+        match crate::fsio::read_back(&manifest, crate::fsio::READ_BACK_MAX).map_err(Error::input)? {
+            Some(bytes) => {
                 let old: Identity = serde_json::from_slice(&bytes).map_err(|e| {
                     Error::input(format!("{}: unreadable manifest: {e}", manifest.display()))
                 })?;
@@ -83,12 +102,12 @@ impl Folder {
                     )));
                 }
             }
-            Err(_) => {
+            None => {
                 let text = serde_json::to_string_pretty(identity).unwrap_or_default() + "\n";
                 crate::sink::write_atomic(&manifest, text.as_bytes()).map_err(Error::io)?;
             }
         }
-        guard::create_folder(&dir.join("points")).map_err(Error::io)?;
+        guard::create_subfolder(dir, Path::new("points")).map_err(Error::io)?;
         Ok(Folder {
             dir: dir.to_path_buf(),
             _lock: lock,
@@ -96,7 +115,7 @@ impl Folder {
     }
 
     fn path(&self, i: usize) -> PathBuf {
-        self.dir.join("points").join(format!("{i:05}.json"))
+        self.dir.join("points").join(point_name(i))
     }
 
     /// The metrics kept for each grid point (`None`: not evaluated yet, or
@@ -107,7 +126,8 @@ impl Folder {
             .enumerate()
             .map(|(i, values)| {
                 let path = self.path(i);
-                let Ok(bytes) = std::fs::read(&path) else {
+                let read = crate::fsio::read_back(&path, crate::fsio::READ_BACK_MAX);
+                let Some(bytes) = read.map_err(Error::input)? else {
                     return Ok(None);
                 };
                 let k: Kept = serde_json::from_slice(&bytes).map_err(|e| {

@@ -46,14 +46,13 @@ pub fn written<E: std::fmt::Display>(tmp: &Path, e: E) -> std::io::Error {
     std::io::Error::other(format!("cannot write {}: {e}", tmp.display()))
 }
 
-/// The temporary path a figure is drawn to (`NAME.tmp.png`: the encoder
-/// takes the format from the extension), and its final path; the drawn
-/// figure is put in place with [`crate::sink::atomic::commit`].
-pub fn paths(dir: &Path, name: &str) -> (PathBuf, PathBuf) {
-    let tmp = dir.join(format!("{name}.tmp.png"));
-    // A stale temporary (a link planted there, too) goes, never followed.
-    let _ = crate::sink::guard::clear_stale_tmp(&tmp);
-    (tmp, dir.join(format!("{name}.png")))
+/// The temporary a figure is drawn to (`NAME.tmp.png`: the encoder takes
+/// the format from the extension; removed if the figure is not committed,
+/// [`crate::sink::atomic::Pending`]), and its final path; the drawn figure
+/// is put in place with [`crate::sink::atomic::Pending::commit`].
+pub fn paths(dir: &Path, name: &str) -> std::io::Result<(crate::sink::atomic::Pending, PathBuf)> {
+    let tmp = crate::sink::atomic::Pending::new(&dir.join(format!("{name}.tmp.png")))?;
+    Ok((tmp, dir.join(format!("{name}.png"))))
 }
 
 /// Colour of a label: the pure phases have fixed colours (centred blue,

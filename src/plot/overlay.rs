@@ -25,7 +25,7 @@ pub fn overlay(
     quantity: fn(&Sample) -> f64,
 ) -> std::io::Result<()> {
     init_font();
-    let (tmp, target) = paths(dir, name);
+    let (tmp, target) = paths(dir, name)?;
     let t1 = runs
         .iter()
         .filter_map(|(_, s)| s.last().map(|x| x.t))
@@ -66,5 +66,5 @@ pub fn overlay(
         legend::draw(&strip, &entries)?;
         root.present().map_err(|e| crate::plot::written(&tmp, e))?;
     }
-    crate::sink::atomic::commit(&tmp, &target)
+    tmp.commit(&target)
 }

@@ -124,7 +124,7 @@ pub fn orbit_plan(sc: &Scenario, samples: &[Sample]) -> Plan {
 pub fn orbit(dir: &Path, sc: &Scenario, samples: &[Sample]) -> std::io::Result<()> {
     init_font();
     let plan = orbit_plan(sc, samples);
-    let (tmp, target) = paths(dir, plan.name);
+    let (tmp, target) = paths(dir, plan.name)?;
     let delta = sc.params.clearance() * 1e3;
     {
         let (root, main, strip) = canvas(&tmp, (640, 640), &plan)?;
@@ -157,7 +157,7 @@ pub fn orbit(dir: &Path, sc: &Scenario, samples: &[Sample]) -> std::io::Result<(
         legend::draw(&strip, &plan.legend)?;
         root.present().map_err(|e| crate::plot::written(&tmp, e))?;
     }
-    crate::sink::atomic::commit(&tmp, &target)
+    tmp.commit(&target)
 }
 
 /// The plan of `rho.png`: the y axis spans the data with a margin; the
@@ -198,7 +198,7 @@ pub fn rho_plan(sc: &Scenario, samples: &[Sample]) -> Plan {
 pub fn rho(dir: &Path, sc: &Scenario, samples: &[Sample]) -> std::io::Result<()> {
     init_font();
     let plan = rho_plan(sc, samples);
-    let (tmp, target) = paths(dir, plan.name);
+    let (tmp, target) = paths(dir, plan.name)?;
     let delta = sc.params.clearance() * 1e3;
     {
         let (root, main, strip) = canvas(&tmp, (1000, 420), &plan)?;
@@ -232,7 +232,7 @@ pub fn rho(dir: &Path, sc: &Scenario, samples: &[Sample]) -> std::io::Result<()>
         legend::draw(&strip, &plan.legend)?;
         root.present().map_err(|e| crate::plot::written(&tmp, e))?;
     }
-    crate::sink::atomic::commit(&tmp, &target)
+    tmp.commit(&target)
 }
 
 /// The plan of `phase-portrait.png`.
@@ -254,7 +254,7 @@ pub fn portrait_plan(sc: &Scenario, samples: &[Sample]) -> Plan {
 pub fn portrait(dir: &Path, sc: &Scenario, samples: &[Sample]) -> std::io::Result<()> {
     init_font();
     let plan = portrait_plan(sc, samples);
-    let (tmp, target) = paths(dir, plan.name);
+    let (tmp, target) = paths(dir, plan.name)?;
     {
         let (root, main, _) = canvas(&tmp, (700, 600), &plan)?;
         let mut ch = ChartBuilder::on(&main)
@@ -277,7 +277,7 @@ pub fn portrait(dir: &Path, sc: &Scenario, samples: &[Sample]) -> std::io::Resul
         .map_err(io_err)?;
         root.present().map_err(|e| crate::plot::written(&tmp, e))?;
     }
-    crate::sink::atomic::commit(&tmp, &target)
+    tmp.commit(&target)
 }
 
 /// The spectra of a run and the plan of `spectra.png`.
@@ -371,7 +371,7 @@ pub fn spectra(dir: &Path, sc: &Scenario, samples: &[Sample]) -> std::io::Result
     init_font();
     let s = spectra_plan(sc, samples);
     let plan = &s.plan;
-    let (tmp, target) = paths(dir, plan.name);
+    let (tmp, target) = paths(dir, plan.name)?;
     let (lo, hi) = plan.y;
     {
         let (root, main, strip) = canvas(&tmp, (1000, 440), plan)?;
@@ -411,5 +411,5 @@ pub fn spectra(dir: &Path, sc: &Scenario, samples: &[Sample]) -> std::io::Result
         legend::draw(&strip, &plan.legend)?;
         root.present().map_err(|e| crate::plot::written(&tmp, e))?;
     }
-    crate::sink::atomic::commit(&tmp, &target)
+    tmp.commit(&target)
 }

@@ -402,8 +402,7 @@ impl Rig {
 /// Reads and validates a rig file (TOML, the fields of [`Rig`]).
 pub fn load(path: &std::path::Path) -> Result<Rig, String> {
     let file = path.display();
-    let text =
-        std::fs::read_to_string(path).map_err(|e| format!("{file}: cannot read the file: {e}"))?;
+    let text = crate::fsio::read_bounded(path, "a rig").map_err(|e| format!("{file}: {e}"))?;
     let rig: Rig = toml::from_str(&text).map_err(|e| {
         let line = e
             .span()

@@ -100,30 +100,59 @@ impl<'a> Checker<'a> {
 
     /// `x` if it is finite and > 0.
     pub fn positive(&self, key: &str, x: f64) -> Result<f64, ScenarioError> {
-        if x.is_finite() && x > 0.0 {
-            Ok(x)
-        } else {
-            Err(self.err(key, x, "must be a finite number > 0"))
-        }
+        self.number(key, x, Rule::Positive)
     }
 
     /// `x` if it is finite and >= 0.
     pub fn non_negative(&self, key: &str, x: f64) -> Result<f64, ScenarioError> {
-        if x.is_finite() && x >= 0.0 {
-            Ok(x)
-        } else {
-            Err(self.err(key, x, "must be a finite number >= 0"))
-        }
+        self.number(key, x, Rule::NonNegative)
     }
 
     /// `x` if it is finite.
     pub fn finite(&self, key: &str, x: f64) -> Result<f64, ScenarioError> {
-        if x.is_finite() {
+        self.number(key, x, Rule::Finite)
+    }
+
+    /// `x` if it follows `rule`.
+    pub fn number(&self, key: &str, x: f64, rule: Rule) -> Result<f64, ScenarioError> {
+        rule.check(x).map_err(|r| self.err(key, x, r))
+    }
+}
+
+/// The rules of a number: what a scenario key and the command-line option
+/// that stands for it ([`option`]) both check.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rule {
+    /// Finite.
+    Finite,
+    /// Finite and > 0.
+    Positive,
+    /// Finite and >= 0.
+    NonNegative,
+}
+
+impl Rule {
+    /// `x` if it follows the rule, else the rule in words.
+    pub fn check(self, x: f64) -> Result<f64, &'static str> {
+        let (ok, words) = match self {
+            Rule::Finite => (x.is_finite(), "must be a finite number"),
+            Rule::Positive => (x.is_finite() && x > 0.0, "must be a finite number > 0"),
+            Rule::NonNegative => (x.is_finite() && x >= 0.0, "must be a finite number >= 0"),
+        };
+        if ok {
             Ok(x)
         } else {
-            Err(self.err(key, x, "must be a finite number"))
+            Err(words)
         }
     }
+}
+
+/// A number given on the command line as `option` for the scenario key
+/// `key`, checked by the key's `rule` before any work: the error names the
+/// option, the value and the rule.
+pub fn option(option: &str, key: &str, x: f64, rule: Rule) -> Result<f64, String> {
+    rule.check(x)
+        .map_err(|r| format!("{option} {x}: {r} (the rule of `{key}` in a scenario)"))
 }
 
 /// The dotted key whose value spans byte `pos` of the document.

@@ -7,6 +7,10 @@ use super::ModelKind;
 use crate::model::drive::{rpm, Drive};
 use serde::Deserialize;
 
+/// The rule of `drive.speed_rpm` (and of `reduce --speed-rpm`, which
+/// writes it).
+pub const SPEED_RULE: super::check::Rule = super::check::Rule::Finite;
+
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawDrive {
@@ -70,7 +74,7 @@ pub(super) fn parse(
         ));
     }
     let drive = if let Some(s) = d.speed_rpm {
-        Drive::constant_speed(rpm(c.finite("drive.speed_rpm", s)?))
+        Drive::constant_speed(rpm(c.number("drive.speed_rpm", s, SPEED_RULE)?))
     } else if let Some(tq) = d.torque {
         Drive::Torque(c.finite("drive.torque", tq)?)
     } else if let Some(m) = &d.motor {

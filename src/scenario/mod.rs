@@ -397,14 +397,12 @@ impl Parsed {
 /// Reads and parses a scenario file (see [`parse`]).
 pub fn read(path: &Path) -> Result<Parsed, ScenarioError> {
     let file = path.display().to_string();
-    let text = crate::rig::urdf::checks::read_bounded(path, "a scenario").map_err(|rule| {
-        ScenarioError {
-            file: file.clone(),
-            key: String::new(),
-            value: String::new(),
-            rule,
-            line: None,
-        }
+    let text = crate::fsio::read_bounded(path, "a scenario").map_err(|rule| ScenarioError {
+        file: file.clone(),
+        key: String::new(),
+        value: String::new(),
+        rule,
+        line: None,
     })?;
     let stem = path
         .file_stem()

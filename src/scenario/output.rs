@@ -15,6 +15,9 @@ pub(super) struct RawOutput {
     pub(super) frame_rate: Option<f64>,
 }
 
+/// The rule of `output.frame_rate` (and of `run --frame-rate`).
+pub const FRAME_RATE_RULE: super::check::Rule = super::check::Rule::Positive;
+
 /// Checks the sample rate and the transient of the `[output]` table of a
 /// run of `duration` \[s\] on the rig with step `rig_dt` or a ROM with `method`.
 pub(super) fn parse(
@@ -76,10 +79,11 @@ pub(super) fn recording(
                 .map_err(|rule| c.err("output.rerun", format!("\"{v}\""), rule))?,
         ),
     };
-    let frame_rate = c.positive(
+    let frame_rate = c.number(
         "output.frame_rate",
         o.frame_rate
             .unwrap_or(crate::sink::rerun::DEFAULT_FRAME_RATE),
+        FRAME_RATE_RULE,
     )?;
     Ok((rerun, frame_rate))
 }

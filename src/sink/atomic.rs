@@ -1,9 +1,15 @@
 //! The one atomic writer: a file is written under a temporary name beside
 //! its target and renamed into place once complete, so no output is ever
 //! left half written. [`AtomicFile`] and [`write_atomic`] for the files we
-//! write ourselves; [`tmp_path`] and [`commit`] for writers that take a path
-//! (the Rerun file sink; the PNG figures, drawn to `NAME.tmp.png` because the
-//! encoder takes the format from the extension, see [`crate::plot::paths`]).
+//! write ourselves; [`Pending`] for writers that take a path (the Rerun file
+//! sink; the PNG figures, drawn to `NAME.tmp.png` because the encoder takes
+//! the format from the extension, see [`crate::plot::paths`]).
+//!
+//! **No temporary outlives a failed write**: an [`AtomicFile`] or a
+//! [`Pending`] not committed removes its temporary when dropped (an error on
+//! the way, a full disk, a panic unwinding), a failed commit removes it too,
+//! and while open each is known to [`crate::interrupt::track`], so a process
+//! ended by a signal removes it as well.
 
 use super::guard;
 use crate::exit::at;
@@ -16,6 +22,7 @@ pub struct AtomicFile {
     target: PathBuf,
     tmp: PathBuf,
     writer: Option<BufWriter<File>>,
+    _tracked: crate::interrupt::Tracked,
 }
 
 impl AtomicFile {
@@ -24,11 +31,13 @@ impl AtomicFile {
     pub fn create(target: &Path) -> std::io::Result<Self> {
         guard::check_target(target)?;
         let tmp = tmp_path(target);
+        let tracked = crate::interrupt::track(&tmp);
         let writer = BufWriter::with_capacity(1 << 16, guard::create_tmp(&tmp)?);
         Ok(Self {
             target: target.to_path_buf(),
             tmp,
             writer: Some(writer),
+            _tracked: tracked,
         })
     }
 
@@ -75,6 +84,70 @@ pub fn write_atomic(target: &Path, contents: &[u8]) -> std::io::Result<()> {
     let tmp = f.tmp().to_path_buf();
     f.writer().write_all(contents).map_err(at("write", &tmp))?;
     f.commit()
+}
+
+/// A temporary file that another writer fills through its path (the PNG
+/// encoder, the Rerun file sink): removed when dropped unless committed
+/// ([`Pending::commit`]), so an error on the way leaves nothing behind.
+#[derive(Debug)]
+pub struct Pending {
+    tmp: PathBuf,
+    done: bool,
+    _tracked: crate::interrupt::Tracked,
+}
+
+impl Pending {
+    /// The temporary `tmp`, a stale one (a link planted there, too) removed
+    /// first, never followed ([`guard::clear_stale_tmp`]).
+    pub fn new(tmp: &Path) -> std::io::Result<Pending> {
+        let tracked = crate::interrupt::track(tmp);
+        guard::clear_stale_tmp(tmp)?;
+        Ok(Pending {
+            tmp: tmp.to_path_buf(),
+            done: false,
+            _tracked: tracked,
+        })
+    }
+
+    /// The temporary's path.
+    pub fn path(&self) -> &Path {
+        &self.tmp
+    }
+
+    /// Puts the complete temporary in place as `target` ([`commit`]); on
+    /// failure the temporary is removed.
+    pub fn commit(mut self, target: &Path) -> std::io::Result<()> {
+        self.done = true;
+        let r = commit(&self.tmp, target);
+        if r.is_err() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+        r
+    }
+}
+
+impl std::ops::Deref for Pending {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.tmp
+    }
+}
+
+impl AsRef<Path> for Pending {
+    fn as_ref(&self) -> &Path {
+        &self.tmp
+    }
+}
+
+impl Drop for Pending {
+    fn drop(&mut self) {
+        if !self.done {
+            // Only a regular file: what the writer made (never a link).
+            if std::fs::symlink_metadata(&self.tmp).is_ok_and(|m| m.file_type().is_file()) {
+                let _ = std::fs::remove_file(&self.tmp);
+            }
+        }
+    }
 }
 
 /// The temporary path of `target`: `target.tmp` beside it.

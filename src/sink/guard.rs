@@ -27,6 +27,7 @@
 //! once no process holds its lock.
 
 use crate::exit::{io_at, Exit};
+use crate::fsio::kind_of;
 use std::fs::{File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -48,10 +49,11 @@ pub const RUN_FILES: [&str; 8] = [
 ];
 
 /// The files a sweep (or merge) writes into its folder besides `points/`.
-pub const SWEEP_FILES: [&str; 7] = [
+pub const SWEEP_FILES: [&str; 8] = [
     "manifest.json",
     "runs.csv",
     "poincare.csv",
+    "shares.csv",
     "sweep.json",
     "characteristic.png",
     "extremes.png",
@@ -78,34 +80,6 @@ impl std::error::Error for TargetError {}
 impl From<TargetError> for std::io::Error {
     fn from(e: TargetError) -> Self {
         std::io::Error::new(std::io::ErrorKind::InvalidInput, e.to_string())
-    }
-}
-
-fn kind_of(t: std::fs::FileType) -> &'static str {
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::FileTypeExt;
-        if t.is_fifo() {
-            return "a FIFO (named pipe)";
-        }
-        if t.is_char_device() {
-            return "a character device";
-        }
-        if t.is_block_device() {
-            return "a block device";
-        }
-        if t.is_socket() {
-            return "a socket";
-        }
-    }
-    if t.is_dir() {
-        "a folder"
-    } else if t.is_symlink() {
-        "a symbolic link"
-    } else if t.is_file() {
-        "a regular file"
-    } else {
-        "not a regular file"
     }
 }
 
@@ -214,6 +188,67 @@ pub fn check_folder(dir: &Path, names: &[&str]) -> Result<(), TargetError> {
         if let Some(stem) = n.strip_suffix(".png") {
             check_target(&dir.join(format!("{stem}.tmp.png")))?;
         }
+    }
+    Ok(())
+}
+
+/// Checks the folder `dir/sub` that drillsim names itself below an output
+/// folder `dir` (a sweep's `points/`, a run's folder under `--out` with
+/// several scenarios): absent, or a folder that is no symbolic link. A link
+/// there (even to a folder) or anything else is refused: a write below an
+/// output folder never goes through a link. `sub` may have several
+/// components; each is checked.
+pub fn check_subfolder(dir: &Path, sub: &Path) -> Result<(), TargetError> {
+    let mut at = dir.to_path_buf();
+    for c in sub.components() {
+        at.push(c);
+        match std::fs::symlink_metadata(&at) {
+            Err(_) => return Ok(()),
+            Ok(m) if m.file_type().is_dir() => {}
+            Ok(m) => {
+                let t = m.file_type();
+                let why = if t.is_symlink() {
+                    "it is a symbolic link: drillsim never writes through a link below an output folder; remove it".to_string()
+                } else {
+                    format!("it is {}, not a folder", kind_of(t))
+                };
+                return Err(TargetError { path: at, why });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Creates the folder `dir/sub` below the output folder `dir` (which must
+/// exist), one component at a time, refusing a link or anything but a
+/// folder at each ([`check_subfolder`]); returns its path.
+pub fn create_subfolder(dir: &Path, sub: &Path) -> std::io::Result<PathBuf> {
+    let mut at = dir.to_path_buf();
+    for c in sub.components() {
+        at.push(c);
+        match std::fs::create_dir(&at) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+            Err(e) => return Err(io_at("create folder", &at, e)),
+        }
+        check_subfolder(dir, sub).map_err(std::io::Error::from)?;
+    }
+    Ok(at)
+}
+
+/// Checks every file `names` (and its temporary) in the folder `dir/sub`
+/// below the output folder `dir`: the folder with [`check_subfolder`], each
+/// file with [`check_target`] (a missing folder passes).
+pub fn check_files_below(dir: &Path, sub: &Path, names: &[String]) -> Result<(), TargetError> {
+    check_subfolder(dir, sub)?;
+    let d = dir.join(sub);
+    if !d.is_dir() {
+        return Ok(());
+    }
+    for n in names {
+        let target = d.join(n);
+        check_target(&target)?;
+        check_target(&tmp_of(&target))?;
     }
     Ok(())
 }
@@ -332,18 +367,32 @@ impl FolderLock {
         // A holder that removed the file between our open and our lock
         // would leave us a lock on a file no one else sees: retry then.
         for _ in 0..8 {
-            let file = OpenOptions::new()
-                .read(true)
-                .write(true)
-                .create(true)
-                .truncate(false)
-                .open(&path)
-                .map_err(io)?;
+            let mut opts = OpenOptions::new();
+            opts.read(true).write(true).create(true).truncate(false);
+            #[cfg(unix)]
+            {
+                // Never through a link, never blocked on a FIFO planted there.
+                use std::os::unix::fs::OpenOptionsExt;
+                opts.custom_flags(libc::O_NOFOLLOW | libc::O_NONBLOCK);
+            }
+            let file = opts.open(&path).map_err(io)?;
+            if !file.metadata().map_err(io)?.is_file() {
+                return Err(LockError::Io {
+                    path: path.clone(),
+                    error: TargetError {
+                        path: path.clone(),
+                        why: "it is not a regular file".into(),
+                    }
+                    .into(),
+                });
+            }
             match FileExt::try_lock(&file) {
                 Ok(()) => {}
                 Err(fs4::TryLockError::WouldBlock) => {
-                    let pid = std::fs::read_to_string(&path)
+                    let pid = crate::fsio::read_back(&path, 64)
                         .ok()
+                        .flatten()
+                        .and_then(|b| String::from_utf8(b).ok())
                         .and_then(|s| s.trim().parse().ok());
                     return Err(LockError::Held {
                         dir: dir.to_path_buf(),

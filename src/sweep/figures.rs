@@ -249,10 +249,6 @@ pub fn all(
     extremes(dir, base, grid, results)
 }
 
-pub(crate) fn finish(tmp: &Path, target: &Path) -> std::io::Result<()> {
-    crate::sink::atomic::commit(tmp, target)
-}
-
 /// The x position of a run in its panel (the value of the last axis).
 pub(crate) fn x_in(grid: &Grid, r: &PointResult) -> f64 {
     let last = grid.spec.axes.len() - 1;
@@ -422,7 +418,7 @@ pub fn characteristic(
 ) -> std::io::Result<()> {
     init_font();
     let plan = characteristic_plan(base, grid, results);
-    let (tmp, target) = paths(dir, "characteristic");
+    let (tmp, target) = paths(dir, "characteristic")?;
     let (x0, x1) = plan.x;
     {
         let (root, cells, strip) = areas(&tmp, &plan.title, plan.layout, &plan.legend)?;
@@ -473,7 +469,7 @@ pub fn characteristic(
         legend::draw(&strip, &plan.legend)?;
         root.present().map_err(|e| crate::plot::written(&tmp, e))?;
     }
-    finish(&tmp, &target)
+    tmp.commit(&target)
 }
 
 /// One panel of `extremes.png`.
@@ -597,7 +593,7 @@ pub fn extremes(
 ) -> std::io::Result<()> {
     init_font();
     let plan = extremes_plan(base, grid, results);
-    let (tmp, target) = paths(dir, "extremes");
+    let (tmp, target) = paths(dir, "extremes")?;
     let (x0, x1) = plan.x;
     let (y0, top) = plan.y;
     {
@@ -668,5 +664,5 @@ pub fn extremes(
         legend::draw(&strip, &plan.legend)?;
         root.present().map_err(|e| crate::plot::written(&tmp, e))?;
     }
-    finish(&tmp, &target)
+    tmp.commit(&target)
 }

@@ -365,36 +365,52 @@ impl Manifest {
     }
 }
 
-fn point_path(dir: &Path, index: usize) -> PathBuf {
-    dir.join("points").join(format!("{index:06}.json"))
+fn point_name(index: usize) -> String {
+    format!("{index:06}.json")
 }
 
-/// Reads a point file; `None` if absent, unreadable, or not this point's.
+fn point_path(dir: &Path, index: usize) -> PathBuf {
+    dir.join("points").join(point_name(index))
+}
+
+/// Reads a point file; `None` if absent, unreadable, not a regular file,
+/// or not this point's.
 pub fn read_point(dir: &Path, p: &Point) -> Option<PointResult> {
-    point_from_bytes(&std::fs::read(point_path(dir, p.index)).ok()?, p)
+    read_point_checked(dir, p).ok().flatten()
+}
+
+/// Reads a point file through the bounded reader of files read back
+/// ([`crate::fsio::read_back`]: a regular file only, never a link or a FIFO,
+/// size-capped): `Ok(None)` if absent or not this point's, `Err` (naming the
+/// file) if it is there but not a regular file or too large.
+pub fn read_point_checked(dir: &Path, p: &Point) -> std::io::Result<Option<PointResult>> {
+    let path = point_path(dir, p.index);
+    let bytes = crate::fsio::read_back(&path, crate::fsio::READ_BACK_MAX)?;
+    Ok(bytes.and_then(|b| point_from_bytes(&b, p)))
 }
 
 /// A point file's bytes as the result of point `p`; `None` if they do not
 /// parse or are not this point's (the reader of sweeps, resumes and merges).
+/// Numbers are read exactly ([`crate::fsio::json`]): a resumed or merged
+/// sweep carries every value of its point files to the bit.
 pub fn point_from_bytes(bytes: &[u8], p: &Point) -> Option<PointResult> {
-    let r: PointResult = serde_json::from_slice(bytes).ok()?;
-    (r.index == p.index
-        && r.scenario_hash == p.scenario.hash()
-        && same_values(&r.values, &p.values))
-    .then_some(r)
+    let r: PointResult = crate::fsio::json::from_slice(bytes).ok()?;
+    (r.index == p.index && r.scenario_hash == p.scenario.hash() && r.values == p.values)
+        .then_some(r)
 }
 
-/// Axis values equal up to the last bit or two that a JSON round trip may
-/// change (serde_json's default float parser is not exact; the scenario
-/// hash already pins the values as written).
-fn same_values(a: &[AxisValue], b: &[AxisValue]) -> bool {
-    a.len() == b.len()
-        && a.iter().zip(b).all(|(x, y)| match (x, y) {
-            (AxisValue::Number(u), AxisValue::Number(v)) => {
-                (u - v).abs() <= 4.0 * f64::EPSILON * u.abs().max(v.abs())
-            }
-            _ => x == y,
+/// Reads a sweep folder's `manifest.json` (bounded, a regular file only):
+/// `Ok(None)` if absent.
+fn read_manifest(path: &Path) -> Result<Option<Manifest>, SweepError> {
+    let bytes = crate::fsio::read_back(path, crate::fsio::READ_BACK_MAX)
+        .map_err(|e| SweepError::Refused(e.to_string()))?;
+    bytes
+        .map(|b| {
+            serde_json::from_slice(&b).map_err(|e| {
+                SweepError::Refused(format!("{}: unreadable manifest: {e}", path.display()))
+            })
         })
+        .transpose()
 }
 
 fn write_point(dir: &Path, r: &PointResult) -> std::io::Result<()> {
@@ -402,11 +418,14 @@ fn write_point(dir: &Path, r: &PointResult) -> std::io::Result<()> {
     write_atomic(&point_path(dir, r.index), &json)
 }
 
-/// Checks the files a sweep writes in `dir` and locks it (see
-/// [`crate::sink::guard`]).
-fn take_folder(dir: &Path) -> Result<crate::sink::guard::FolderLock, SweepError> {
+/// Checks every file a sweep of `grid` writes in `dir` (the outputs, the
+/// folder `points/` and each point file, with their temporaries) before any
+/// work, and locks the folder (see [`crate::sink::guard`]).
+fn take_folder(dir: &Path, grid: &Grid) -> Result<crate::sink::guard::FolderLock, SweepError> {
     use crate::sink::guard;
     guard::check_folder(dir, &guard::SWEEP_FILES).map_err(SweepError::Target)?;
+    let names: Vec<String> = grid.points.iter().map(|p| point_name(p.index)).collect();
+    guard::check_files_below(dir, Path::new("points"), &names).map_err(SweepError::Target)?;
     guard::FolderLock::acquire(dir).map_err(SweepError::Locked)
 }
 
@@ -416,8 +435,7 @@ fn prepare(
     grid: &Grid,
     shards: Option<usize>,
 ) -> Result<(), SweepError> {
-    let points = dir.join("points");
-    crate::sink::guard::create_folder(&points)?;
+    crate::sink::guard::create_subfolder(dir, Path::new("points"))?;
     let m = Manifest {
         source: base.source.clone(),
         text: base.text.clone(),
@@ -427,10 +445,7 @@ fn prepare(
         shards,
     };
     let path = dir.join("manifest.json");
-    if let Ok(bytes) = std::fs::read(&path) {
-        let old: Manifest = serde_json::from_slice(&bytes).map_err(|e| {
-            SweepError::Refused(format!("{}: unreadable manifest: {e}", path.display()))
-        })?;
+    if let Some(old) = read_manifest(&path)? {
         if !old.same_scenario(&m) {
             return Err(SweepError::Refused(format!(
                 "{} holds a sweep of another scenario ({}, hash {}); use another --out or remove it",
@@ -467,7 +482,7 @@ pub fn sweep_large(
             budget::check_grid(base, &grid, &g).map_err(SweepError::Input)?;
         }
     }
-    let _lock = take_folder(&opts.out)?;
+    let _lock = take_folder(&opts.out, &grid)?;
     let shards = (opts.shard.count > 1).then_some(opts.shard.count);
     prepare(&opts.out, base, &grid, shards)?;
     let chains: Vec<&[Point]> = grid
@@ -512,10 +527,9 @@ pub fn sweep_large(
                             };
                             write_point(dir, &r)?;
                             ran += 1;
-                            // Go on from the point as its file holds it (the
-                            // JSON float parser may move a last bit), so that
-                            // a resumed chain continues exactly as an
-                            // uninterrupted one.
+                            // Go on from the point as its file holds it (read
+                            // exactly: the same bits), as a resumed chain
+                            // does.
                             read_point(dir, p).unwrap_or(r)
                         }
                     };
@@ -607,11 +621,12 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(SweepReport, Missing), Swe
     let mut counts = std::collections::BTreeSet::new();
     for d in dirs {
         let path = d.join("manifest.json");
-        let bytes = std::fs::read(&path).map_err(|e| {
-            SweepError::Refused(format!("{}: {e} (not a sweep folder?)", path.display()))
+        let m = read_manifest(&path)?.ok_or_else(|| {
+            SweepError::Refused(format!(
+                "{}: no such file (not a sweep folder?)",
+                path.display()
+            ))
         })?;
-        let m: Manifest = serde_json::from_slice(&bytes)
-            .map_err(|e| SweepError::Refused(format!("{}: {e}", path.display())))?;
         counts.extend(m.shards);
         if let Some(first) = &manifest {
             if !first.same_scenario(&m) {
@@ -633,14 +648,21 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(SweepReport, Missing), Swe
         .unwrap_or_else(|| "scenario".into());
     let base = crate::run::load_text(&m.text, &m.source, &stem).map_err(SweepError::Input)?;
     let grid = grid::expand(&base).map_err(SweepError::Input)?;
-    let _lock = take_folder(out)?;
+    let _lock = take_folder(out, &grid)?;
     prepare(out, &base, &grid, None)?;
     for p in &grid.points {
         if read_point(out, p).is_some() {
             continue;
         }
-        if let Some(r) = dirs.iter().find_map(|d| read_point(d, p)) {
-            write_point(out, &r)?;
+        for d in dirs {
+            // A point file of a folder merged that is not a regular file
+            // (a FIFO, a link) is refused, never waited on or followed.
+            if let Some(r) =
+                read_point_checked(d, p).map_err(|e| SweepError::Refused(e.to_string()))?
+            {
+                write_point(out, &r)?;
+                break;
+            }
         }
     }
     let mut report = finish(out, &base, &grid)?;
@@ -663,25 +685,4 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(SweepReport, Missing), Swe
     };
     report.wall_time = start.elapsed().as_secs_f64();
     Ok((report, missing))
-}
-
-#[cfg(test)]
-mod value_tests {
-    use super::*;
-
-    #[test]
-    fn point_values_survive_a_json_round_trip() {
-        // 10 + 140 * 10 / 15: serde_json's default parser reads it back one
-        // ulp off, which made such points look missing and redone forever.
-        for i in 0..16 {
-            let v = vec![AxisValue::Number(10.0 + 140.0 * i as f64 / 15.0)];
-            let back: Vec<AxisValue> =
-                serde_json::from_str(&serde_json::to_string(&v).unwrap()).unwrap();
-            assert!(same_values(&v, &back), "{v:?} vs {back:?}");
-        }
-        assert!(!same_values(
-            &[AxisValue::Number(1.0)],
-            &[AxisValue::Number(1.0 + 1e-9)]
-        ));
-    }
 }

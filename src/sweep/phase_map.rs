@@ -8,9 +8,7 @@
 use crate::plot::legend::{self, Entry};
 use crate::plot::{init_font, io_err, paths, FAMILY};
 use crate::scenario::Scenario;
-use crate::sweep::figures::{
-    class_of, colour_of, colours, finish, legend_of, panels, tick, x_axis, x_in,
-};
+use crate::sweep::figures::{class_of, colour_of, colours, legend_of, panels, tick, x_axis, x_in};
 use crate::sweep::grid::{Branch, Grid};
 use crate::sweep::PointResult;
 use plotters::prelude::*;
@@ -89,7 +87,7 @@ pub fn phase_map(
 ) -> std::io::Result<()> {
     init_font();
     let plan = phase_map_plan(base, grid, results);
-    let (tmp, target) = paths(dir, "phase-map");
+    let (tmp, target) = paths(dir, "phase-map")?;
     let (xname, x0, x1, step) = x_axis(grid);
     let n = plan.rows.len();
     {
@@ -135,7 +133,7 @@ pub fn phase_map(
         legend::draw(&strip, &plan.legend)?;
         root.present().map_err(|e| crate::plot::written(&tmp, e))?;
     }
-    finish(&tmp, &target)
+    tmp.commit(&target)
 }
 
 /// The cells' distinct x positions, sorted.

@@ -345,6 +345,18 @@ pub fn count_line(checks: &[Check]) -> String {
     s
 }
 
+/// Every file `drillsim validate` writes into its output folder: the
+/// reports, the figures and the recording of the cross suite. Each is
+/// checked before the suite runs ([`crate::sink::guard::check_folder`]).
+pub const OUTPUT_FILES: [&str; 6] = [
+    "validation.md",
+    "validation.json",
+    "backward-whirl-rho.png",
+    "backward-whirl-normal-force.png",
+    "backward-whirl-whirl.png",
+    "validation.rrd",
+];
+
 /// Writes `validation.md` and `validation.json` of `checks` into `out`
 /// (atomically); the error names the file.
 pub fn write_reports(out: &Path, checks: &[Check], command: &str) -> Result<(), String> {

@@ -30,7 +30,7 @@ use std::path::{Path, PathBuf};
 ///   from runs and sweeps;
 /// - `cli`: the subcommands of the binary.
 pub const LAYERS: [&[&str]; 11] = [
-    &["model", "exit", "interrupt"],
+    &["model", "exit", "interrupt", "fsio"],
     &["record"],
     &["analysis", "rig"],
     &["rom", "multibody"],

@@ -11,6 +11,7 @@ mod derivation;
 mod exact3_grid;
 mod figures;
 mod fuzz_inputs;
+mod hardening;
 mod layers;
 mod mechanisms;
 mod physics;

@@ -17,8 +17,9 @@
 //! Each refusal names the element (`link "rod_3"`, `joint "drive"`), the
 //! attribute (`inertial/inertia ixx`) and the rule.
 
-/// Largest URDF file read, in bytes (16 MiB; the lab rig is 30 kB).
-pub const MAX_BYTES: usize = 16 << 20;
+/// Largest URDF file read, in bytes (16 MiB; the lab rig is 30 kB): the
+/// limit of every input ([`crate::fsio::MAX_BYTES`]).
+pub use crate::fsio::MAX_BYTES;
 /// Deepest nesting of XML elements (the lab rig's is 5).
 pub const MAX_DEPTH: usize = 64;
 
@@ -27,46 +28,9 @@ pub const MAX_DEPTH: usize = 64;
 const TRIANGLE_TOL: f64 = 1e-9;
 
 /// Reads a URDF file, at most [`MAX_BYTES`] bytes of it (see
-/// [`read_bounded`]).
+/// [`crate::fsio::read_bounded`]).
 pub fn read_file(path: &std::path::Path) -> Result<String, String> {
-    read_bounded(path, "a URDF")
-}
-
-/// Reads a text file (`what`: "a URDF", "a scenario", ...), at most
-/// [`MAX_BYTES`] bytes of it: a regular file above the limit is refused
-/// before reading, a device (`/dev/zero`, `/dev/urandom`: never an input,
-/// and endless) is refused without reading, and anything else (a pipe) is
-/// read up to one byte past the limit, so no file named on the command line
-/// or in a scenario can fill the memory.
-pub fn read_bounded(path: &std::path::Path, what: &str) -> Result<String, String> {
-    use std::io::Read;
-    let too_large = |n: u64| {
-        format!("{n} bytes: larger than the limit of {MAX_BYTES} bytes (16 MiB) for {what} file")
-    };
-    if let Ok(m) = std::fs::metadata(path) {
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::FileTypeExt;
-            let t = m.file_type();
-            if t.is_char_device() || t.is_block_device() {
-                return Err(format!("a device, not a file: {what} is read from a file"));
-            }
-        }
-        if m.is_file() && m.len() > MAX_BYTES as u64 {
-            return Err(too_large(m.len()));
-        }
-    }
-    let f = std::fs::File::open(path).map_err(|e| format!("cannot read the file: {e}"))?;
-    let mut bytes = Vec::new();
-    f.take(MAX_BYTES as u64 + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| format!("cannot read the file: {e}"))?;
-    if bytes.len() > MAX_BYTES {
-        return Err(format!(
-            "more than {MAX_BYTES} bytes: larger than the limit (16 MiB) for {what} file"
-        ));
-    }
-    String::from_utf8(bytes).map_err(|e| format!("cannot read the file: not UTF-8 text ({e})"))
+    crate::fsio::read_bounded(path, "a URDF")
 }
 
 /// Refuses a text above [`MAX_BYTES`] or nested deeper than [`MAX_DEPTH`],

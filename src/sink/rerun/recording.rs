@@ -6,6 +6,7 @@ use super::layout::Layout;
 use super::sink::{io_err, RerunSink};
 use super::target::{check_file, viewer_hint, viewer_listens, Destination, RecordingError};
 use crate::record::RunInfo;
+use crate::sink::atomic::Pending;
 use re_sdk::{RecordingStream, RecordingStreamBuilder};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -28,7 +29,8 @@ const RUN_COLOURS: [[u8; 3]; 6] = [
 /// or a viewer stream.
 pub struct Recording {
     stream: RecordingStream,
-    file: Option<(PathBuf, PathBuf)>,
+    /// The temporary being written (removed unless committed) and the target.
+    file: Option<(Pending, PathBuf)>,
     destination: Destination,
     roots: Vec<String>,
     labels: Vec<String>,
@@ -83,13 +85,12 @@ impl Recording {
             why: e.to_string(),
         };
         let save =
-            |path: &Path| -> Result<(RecordingStream, Option<(PathBuf, PathBuf)>), RecordingError> {
+            |path: &Path| -> Result<(RecordingStream, Option<(Pending, PathBuf)>), RecordingError> {
                 check_file(path)?;
-                let tmp = crate::sink::atomic::tmp_path(path);
-                crate::sink::guard::clear_stale_tmp(&tmp)
+                let tmp = Pending::new(&crate::sink::atomic::tmp_path(path))
                     .map_err(|e| rerr(path.display().to_string(), &e))?;
                 let s = builder()
-                    .save(&tmp)
+                    .save(tmp.path())
                     .map_err(|e| rerr(path.display().to_string(), &e))?;
                 Ok((s, Some((tmp, path.to_path_buf()))))
             };
@@ -198,9 +199,13 @@ impl Recording {
             .map_err(io_err)?;
         match self.file.take() {
             Some((tmp, target)) => {
-                self.stream.flush_blocking().map_err(io_err)?;
+                let flushed = self.stream.flush_blocking();
                 self.stream.finalize_deferred_sinks();
-                crate::sink::atomic::commit(&tmp, &target)?;
+                if let Err(e) = flushed {
+                    // `tmp` goes when dropped here: no half-written file.
+                    return Err(writer_failed(&tmp, e));
+                }
+                tmp.commit(&target)?;
                 Ok(None)
             }
             None => Ok(self
@@ -219,10 +224,39 @@ impl Recording {
 
 impl Drop for Recording {
     fn drop(&mut self) {
-        // Not closed (an error on the way): leave no half-written file.
+        // Not closed (an error on the way): leave no half-written file
+        // (the temporary goes once the file sink has let it go).
         if let Some((tmp, _)) = self.file.take() {
             self.stream.finalize_deferred_sinks();
-            let _ = std::fs::remove_file(tmp);
+            drop(tmp);
         }
+    }
+}
+
+/// The error of a file recording whose writer stopped: the Rerun file sink
+/// does not pass on why ("File-writer thread shut down prematurely"), so
+/// the temporary is written to once more and the system's answer (no space
+/// left on device, file too large, ...) is the cause given.
+fn writer_failed(tmp: &Path, e: impl std::fmt::Display) -> std::io::Error {
+    use std::io::Write;
+    let probe = std::fs::OpenOptions::new()
+        .append(true)
+        .open(tmp)
+        .and_then(|mut f| {
+            f.write_all(&[0u8; 1 << 16])?;
+            f.sync_all()
+        });
+    match probe {
+        Err(cause) => std::io::Error::new(
+            cause.kind(),
+            format!(
+                "cannot write {}: {cause} (the Rerun file writer stopped: {e})",
+                tmp.display()
+            ),
+        ),
+        Ok(()) => io_err(format!(
+            "cannot write {}: the Rerun file writer stopped ({e}), and a new write succeeds (was the disk full for a while?)",
+            tmp.display()
+        )),
     }
 }
