@@ -200,19 +200,26 @@ impl Spec {
             return Err("a spec needs at least one [[parameter]] and one [[observation]]".into());
         }
         let mut points = 1usize;
+        let shown = crate::scenario::name::for_display;
         for (n, p) in self.parameters.iter().enumerate() {
-            let k = &p.key;
-            if let Some(first) = self.parameters[..n].iter().position(|q| q.key == *k) {
+            let k = &shown(&p.key);
+            if let Some(first) = self.parameters[..n].iter().position(|q| q.key == p.key) {
                 return Err(format!(
                     "parameter `{k}` is free twice ([[parameter]] {} and {}): each rig-file key may be one free parameter only; remove one",
                     first + 1,
                     n + 1
                 ));
             }
-            let parts: Vec<&str> = k.split('.').collect();
-            if parts.len() != 2 || parts.iter().any(|s| s.is_empty()) {
+            let parts: Vec<&str> = p.key.split('.').collect();
+            let word = |s: &&str| {
+                !s.is_empty()
+                    && s.len() <= 64
+                    && s.chars()
+                        .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+            };
+            if parts.len() != 2 || !parts.iter().all(word) {
                 return Err(format!(
-                    "parameter `{k}`: a rig-file key is `table.field` (e.g. `support.bending_stiffness`)"
+                    "parameter `{k}`: a rig-file key is `table.field`, each 1 to 64 of a-z, 0-9 and `_` (e.g. `support.bending_stiffness`)"
                 ));
             }
             if !(p.min.is_finite() && p.max.is_finite() && p.min < p.max) {
@@ -241,18 +248,18 @@ impl Spec {
             ));
         }
         for o in &self.observations {
+            let name = shown(&o.name);
             if !METRICS.contains(&o.metric.as_str()) {
                 return Err(format!(
-                    "observation \"{}\": unknown metric `{}` (known: {})",
-                    o.name,
-                    o.metric,
+                    "observation \"{name}\": unknown metric `{}` (known: {})",
+                    shown(&o.metric),
                     METRICS.join(", ")
                 ));
             }
             if !(o.target.is_finite() && o.sigma.is_finite() && o.sigma > 0.0) {
                 return Err(format!(
-                    "observation \"{}\": target finite and sigma > 0 (target = {}, sigma = {})",
-                    o.name, o.target, o.sigma
+                    "observation \"{name}\": target finite and sigma > 0 (target = {}, sigma = {})",
+                    o.target, o.sigma
                 ));
             }
         }

@@ -237,6 +237,31 @@ fn point_file_reader() {
     fuzz("point_file", 16, &seeds, Kind::Json, targets::point_file);
 }
 
+#[test]
+fn calibration_spec_reader() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let shipped = std::fs::read_to_string(root.join("scenarios/calibration/lab-rig.toml")).unwrap();
+    // A second seed with the keys a hostile spec would give: a name that is
+    // a path, a key free twice.
+    let hostile = shipped
+        .replace("name = \"lab-rig\"", "name = \"../../x\"")
+        .replace("key = \"rod.rho0\"", "key = \"support.bending_stiffness\"");
+    assert_ne!(hostile, shipped);
+    for h in [&hostile] {
+        assert!(
+            drillsim::calibrate::spec::Spec::from_text(h, std::path::Path::new("h.toml")).is_err()
+        );
+    }
+    let seeds = vec![shipped, hostile];
+    fuzz(
+        "calibration_spec",
+        17,
+        &seeds,
+        Kind::Toml,
+        targets::calibration_spec,
+    );
+}
+
 /// Inputs the fuzzing found that once crashed or were wrongly accepted, and
 /// the deep nesting that crashed the URDF reader (the TOML parser bounds
 /// its recursion itself).
