@@ -24,6 +24,9 @@
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
+/// What the calibrated rig's name adds to the spec's name.
+pub const RIG_SUFFIX: &str = "-calibrated";
+
 /// The largest grid a spec may ask for (points = product of the counts).
 pub const MAX_POINTS: usize = 4096;
 
@@ -175,16 +178,48 @@ impl Spec {
 
     /// The rules a spec follows.
     pub fn check(&self) -> Result<(), String> {
+        // The name becomes the default folder (`out/calibrate/NAME`) and the
+        // calibrated rig's files (`NAME-calibrated.toml`, `.urdf`): one
+        // path component, as every name that becomes a path.
+        crate::scenario::name::check(&self.name).map_err(|rule| {
+            format!(
+                "`name` = {}: {rule}",
+                crate::scenario::name::shown(&self.name)
+            )
+        })?;
+        // With the suffix `-calibrated` the rig's name must still be a name.
+        let rig = format!("{}{RIG_SUFFIX}", self.name);
+        crate::scenario::name::check(&rig).map_err(|rule| {
+            format!(
+                "`name` = {}: the calibrated rig `{rig}` is no name ({rule}); shorten `name` to at most {} characters",
+                crate::scenario::name::shown(&self.name),
+                crate::scenario::name::MAX_LEN - RIG_SUFFIX.len()
+            )
+        })?;
         if self.parameters.is_empty() || self.observations.is_empty() {
             return Err("a spec needs at least one [[parameter]] and one [[observation]]".into());
         }
         let mut points = 1usize;
-        for p in &self.parameters {
-            let k = &p.key;
-            let parts: Vec<&str> = k.split('.').collect();
-            if parts.len() != 2 || parts.iter().any(|s| s.is_empty()) {
+        let shown = crate::scenario::name::for_display;
+        for (n, p) in self.parameters.iter().enumerate() {
+            let k = &shown(&p.key);
+            if let Some(first) = self.parameters[..n].iter().position(|q| q.key == p.key) {
                 return Err(format!(
-                    "parameter `{k}`: a rig-file key is `table.field` (e.g. `support.bending_stiffness`)"
+                    "parameter `{k}` is free twice ([[parameter]] {} and {}): each rig-file key may be one free parameter only; remove one",
+                    first + 1,
+                    n + 1
+                ));
+            }
+            let parts: Vec<&str> = p.key.split('.').collect();
+            let word = |s: &&str| {
+                !s.is_empty()
+                    && s.len() <= 64
+                    && s.chars()
+                        .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+            };
+            if parts.len() != 2 || !parts.iter().all(word) {
+                return Err(format!(
+                    "parameter `{k}`: a rig-file key is `table.field`, each 1 to 64 of a-z, 0-9 and `_` (e.g. `support.bending_stiffness`)"
                 ));
             }
             if !(p.min.is_finite() && p.max.is_finite() && p.min < p.max) {
@@ -213,18 +248,18 @@ impl Spec {
             ));
         }
         for o in &self.observations {
+            let name = shown(&o.name);
             if !METRICS.contains(&o.metric.as_str()) {
                 return Err(format!(
-                    "observation \"{}\": unknown metric `{}` (known: {})",
-                    o.name,
-                    o.metric,
+                    "observation \"{name}\": unknown metric `{}` (known: {})",
+                    shown(&o.metric),
                     METRICS.join(", ")
                 ));
             }
             if !(o.target.is_finite() && o.sigma.is_finite() && o.sigma > 0.0) {
                 return Err(format!(
-                    "observation \"{}\": target finite and sigma > 0 (target = {}, sigma = {})",
-                    o.name, o.target, o.sigma
+                    "observation \"{name}\": target finite and sigma > 0 (target = {}, sigma = {})",
+                    o.target, o.sigma
                 ));
             }
         }

@@ -12,6 +12,7 @@ mod derivation;
 mod exact3_grid;
 mod figures;
 mod fuzz_inputs;
+mod hardening;
 mod layers;
 mod mechanisms;
 mod physics;
