@@ -492,3 +492,70 @@ pub fn calibrate(
     );
     Ok(())
 }
+
+/// `drillsim continue`: the branch of steady states through the end state
+/// of a ROM scenario's run, continued in `param` up to `to`.
+pub fn continuation(
+    scenario: &Path,
+    param: &str,
+    to: f64,
+    out: Option<PathBuf>,
+    max_points: usize,
+    ds_max: f64,
+    quiet: bool,
+) -> Result<(), Failure> {
+    use crate::bifurcation::{self, outputs};
+    let sc = load(scenario)?;
+    if !to.is_finite() {
+        return Err(refused(format!("--to {to}: must be a finite number")));
+    }
+    if max_points < 2 {
+        return Err(refused(format!(
+            "--max-points {max_points}: must be at least 2"
+        )));
+    }
+    if !(ds_max > 0.0 && ds_max.is_finite()) {
+        return Err(refused(format!("--ds-max {ds_max}: must be positive")));
+    }
+    let from = bifurcation::problem::param_value(&sc, param).map_err(refused)?;
+    if from == to {
+        return Err(refused(format!(
+            "--to {to}: the scenario's {param} is already {from}; give the branch's other end"
+        )));
+    }
+    let dir = out.unwrap_or_else(|| PathBuf::from("out/continue").join(&sc.name));
+    let settings = crate::continuation::branch::Settings {
+        max_points,
+        ds_max,
+        ds: ds_max.min(0.02),
+        ..Default::default()
+    };
+    let req = bifurcation::Request {
+        scenario: sc,
+        key: param.to_string(),
+        to,
+        settings,
+    };
+    bifurcation::problem::check(&req).map_err(refused)?;
+    let _lock = outputs::take_folder(&dir).map_err(|e| match e {
+        outputs::TakeError::Target(e) => refused(e),
+        outputs::TakeError::Io(e) => io_failed(e),
+        outputs::TakeError::Locked(e) => locked(e),
+    })?;
+    stop_on_signals(crate::interrupt::Stop::Immediate)?;
+    let mode = crate::progress::Mode::detect(quiet);
+    let bar = crate::progress::Progress::new(mode, "continue", 1.0, "of the range");
+    let mut last = String::new();
+    let study = bifurcation::continue_scenario(&req, &mut |done, what| {
+        if what != last {
+            bar.note(what);
+            last = what.to_string();
+        }
+        bar.set(done);
+    })
+    .map_err(failed)?;
+    bar.finish();
+    outputs::write(&dir, &req, &study).map_err(io_failed)?;
+    print!("{}", bifurcation::summary(&study, &dir));
+    Ok(())
+}

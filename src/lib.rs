@@ -33,6 +33,8 @@
 //! 8. [`run`]: prepare a scenario (read its URDF, identify its ROM) and run
 //!    it into sinks; `drillsim run`'s loop.
 //! 9. [`sweep`]: grids of runs, parallel, resumable, with their figures.
+//!    [`bifurcation`]: `drillsim continue`, a scenario's steady states
+//!    continued in one of its keys, with their tables and diagram.
 //! 10. [`validate`], [`bench`] and [`calibrate`]: the checks, the timings and
 //!     the calibration of a rig on declared observations.
 //! 11. [`cli`]: the work of each subcommand (`src/bin/drillsim/` holds the clap
@@ -41,6 +43,7 @@
 
 pub mod analysis;
 pub mod bench;
+pub mod bifurcation;
 pub mod calibrate;
 pub mod cli;
 pub mod continuation;

@@ -158,7 +158,9 @@ pub fn rom_default_scenario() -> Scenario {
     .expect("the embedded rom default scenario is valid")
 }
 
-fn system<L: Lagrangian<N>, const N: usize>(sc: &Scenario, model: L) -> RomSystem<L, N> {
+/// The hybrid system of a ROM scenario: `model` under the scenario's
+/// contact law, drive and torque, with its clearance.
+pub(crate) fn system<L: Lagrangian<N>, const N: usize>(sc: &Scenario, model: L) -> RomSystem<L, N> {
     let p = &sc.params;
     RomSystem {
         model,

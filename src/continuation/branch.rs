@@ -252,9 +252,12 @@ pub fn continue_branch<F: Family>(
                 progress(&pt);
                 points.push(pt);
                 tau = tau_new;
-                if iters <= 3 {
+                // The corrector stops when both the residual and its last
+                // step are below the tolerance: a good prediction takes 3-4
+                // iterations (quadratic convergence from about 1e-3).
+                if iters <= 4 {
                     ds = (ds * 1.5).min(settings.ds_max);
-                } else if iters >= 6 {
+                } else if iters >= 7 {
                     ds = (ds * 0.5).max(settings.ds_min);
                 }
                 // Approach a tangency geometrically: at most 0.9 of the way

@@ -303,7 +303,7 @@ pub fn is_stable<M>(s: &Steady<M>, kind: Kind, tol: f64) -> bool {
 }
 
 /// The index of the multiplier nearest `+1` (an autonomous orbit's trivial one).
-pub(crate) fn nontrivial_index(mu: &[(f64, f64)]) -> Option<usize> {
+pub fn nontrivial_index(mu: &[(f64, f64)]) -> Option<usize> {
     mu.iter()
         .enumerate()
         .min_by(|a, b| {
@@ -340,6 +340,9 @@ pub fn correct<F: Family>(
                 .fold(0.0, f64::max)
         };
         let (rn, dn) = (scaled(&lin.r), scaled(&du));
+        if std::env::var_os("DRILLSIM_TRACE").is_some() {
+            eprintln!("newton: |r| {rn:.3e} |du| {dn:.3e} T {:?} r {:?}", u.get(n), lin.r.as_slice());
+        }
         for (ui, d) in u.iter_mut().zip(du.iter()) {
             *ui += d;
         }

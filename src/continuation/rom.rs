@@ -40,6 +40,14 @@ fn role(name: &str) -> Role {
     }
 }
 
+/// The stick mode's slip decay rate over the drive speed (see
+/// [`RomSystem::evaluate_with`]): a slip perturbation decays by `exp(-10)`
+/// per radian the drive turns, so a sticking orbit's multiplier of that
+/// direction is `exp(-10 omega T)`, not the spurious 1 of a stick mode that
+/// keeps any slip it is given (which would make every sticking orbit look
+/// like a fold and its corrector singular).
+pub const STICK_DECAY: f64 = 10.0;
+
 /// A ROM under a constant speed drive, seen from the stator.
 #[derive(Debug, Clone, Copy)]
 pub struct Rotating<L, const N: usize> {
@@ -154,7 +162,7 @@ impl<L: Lagrangian<N>, const N: usize> Hybrid for Rotating<L, N> {
 
     fn field(&self, mode: Mode, _t: f64, z: &[f64], dz: &mut [f64]) {
         let y = self.phase(z);
-        let e = self.sys.evaluate(0.0, &y, mode);
+        let e = self.sys.evaluate_with(0.0, &y, mode, STICK_DECAY * self.omega.abs());
         let m = N - 1;
         let xi = self.generator(z);
         for (k, i) in self.kept().enumerate() {
@@ -228,5 +236,107 @@ impl<L: Lagrangian<N>, const N: usize, G: Fn(f64) -> RomSystem<L, N>> Family
     }
     fn parameter_scale(&self) -> f64 {
         self.scale
+    }
+}
+
+/// What a steady state of a ROM looks like in the lab frame, over one period.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct OrbitStats {
+    /// Largest distance of the rotor centre from the axis \[m\].
+    pub rho_max: f64,
+    /// Its time mean \[m\].
+    pub rho_mean: f64,
+    /// Smallest \[m\].
+    pub rho_min: f64,
+    /// Mean whirl rate over the drive speed (1: synchronous forward whirl;
+    /// rolling backward whirl: about `-d/(D-d)`).
+    pub whirl_ratio: f64,
+    /// Share of the period in contact.
+    pub contact_fraction: f64,
+    /// Share of the period in stick.
+    pub stick_fraction: f64,
+}
+
+impl OrbitStats {
+    /// The phase label of the sweeps' maps (`crate::analysis::phase`) for
+    /// this steady state: `centred` without contact, `forward-whirl` /
+    /// `backward-whirl` in sustained contact by the whirl's direction,
+    /// `bumping` in between.
+    pub fn label(&self) -> &'static str {
+        use crate::analysis::phase::SUSTAINED;
+        if self.contact_fraction <= 0.0 {
+            "centred"
+        } else if self.contact_fraction >= SUSTAINED && self.whirl_ratio > 0.0 {
+            "forward-whirl"
+        } else if self.contact_fraction >= SUSTAINED && self.whirl_ratio < 0.0 {
+            "backward-whirl"
+        } else {
+            "bumping"
+        }
+    }
+}
+
+impl<L: Lagrangian<N>, const N: usize> Rotating<L, N> {
+    /// The lab-frame statistics of a steady state (an equilibrium's are
+    /// those of its one state; an orbit's sampled at 512 instants).
+    pub fn statistics(
+        &self,
+        st: &super::orbit::Steady<Mode>,
+        flow_settings: &super::flow::FlowSettings,
+    ) -> Option<OrbitStats> {
+        let mut rho = Vec::new();
+        let mut whirl = 0.0;
+        let (mut contact, mut stick) = (0.0, 0.0);
+        let mut count = 0.0;
+        let mut add = |z: &[f64], mode: Mode| {
+            let y = self.phase(z);
+            let k = self.sys.model.kinematics(&y.q, &y.v);
+            rho.push(k.rho);
+            whirl += k.whirl_rate;
+            count += 1.0;
+            if !matches!(mode, Mode::Free) {
+                contact += 1.0;
+            }
+            if mode == Mode::Stick {
+                stick += 1.0;
+            }
+        };
+        if st.period == 0.0 {
+            add(&st.x, st.mode);
+        } else {
+            let k = 512;
+            let times: Vec<f64> = (0..k).map(|i| st.period * i as f64 / k as f64).collect();
+            let mode0 = self.mode_of(0.0, &st.x);
+            let mut samples = vec![(st.x.clone(), mode0)];
+            let mut obs = |t: f64, z: &[f64], m: Mode| {
+                if samples.len() < times.len() && t == times[samples.len()] {
+                    samples.push((z.to_vec(), m));
+                }
+            };
+            super::flow::flow(
+                self,
+                mode0,
+                0.0,
+                &st.x,
+                st.period,
+                false,
+                flow_settings,
+                &times[1..],
+                &mut obs,
+            )
+            .ok()?;
+            for (z, m) in &samples {
+                add(z, *m);
+            }
+        }
+        let n = rho.len() as f64;
+        Some(OrbitStats {
+            rho_max: rho.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            rho_mean: rho.iter().sum::<f64>() / n,
+            rho_min: rho.iter().copied().fold(f64::INFINITY, f64::min),
+            whirl_ratio: whirl / count / self.omega,
+            contact_fraction: contact / count,
+            stick_fraction: stick / count,
+        })
     }
 }

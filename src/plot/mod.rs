@@ -7,11 +7,13 @@
 //!
 //! - the sweep figures (`sweep::figures`): characteristic diagram, extreme-value band, phase map;
 //! - [`run`]: one run's orbit, rho(t), phase portrait and spectra;
+//! - [`bifurcation`]: a continuation's branches and special points;
 //! - [`overlay`]: several records of one quantity on one time axis;
 //! - [`legend`]: the plan a figure is rendered from, and its legend.
 //!
 //! Every title names the scenario (and, in a sweep's panels, the point).
 
+pub mod bifurcation;
 pub mod legend;
 pub mod overlay;
 pub mod run;

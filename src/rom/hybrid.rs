@@ -125,6 +125,23 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
     /// Evaluates the vector field in a mode.
     #[inline(always)]
     pub fn evaluate(&self, t: f64, y: &Phase<N>, mode: Mode) -> Evaluation<N> {
+        self.evaluate_with(t, y, mode, 0.0)
+    }
+
+    /// [`RomSystem::evaluate`], with the stick mode's constraint force
+    /// chosen so that the slip speed decays at the rate `beta` \[1/s\]
+    /// (`d slip/dt = -beta slip`) instead of staying what it is. On the
+    /// stick manifold (slip 0) both are the same; off it (a state perturbed
+    /// for a Jacobian) the slip's direction then has a multiplier
+    /// `exp(-beta T)` over a period `T` instead of exactly 1, as the real
+    /// sticking contact, which removes any slip, has.
+    pub(crate) fn evaluate_with(
+        &self,
+        t: f64,
+        y: &Phase<N>,
+        mode: Mode,
+        beta: f64,
+    ) -> Evaluation<N> {
         let eom = self.model.equations_of_motion(&y.q, &y.v);
         let g = self.model.contact_geometry(&y.q, &y.v);
         let pen = g.rho - self.clearance;
@@ -155,8 +172,8 @@ impl<L: Lagrangian<N>, const N: usize> RomSystem<L, N> {
             Mode::Stick => {
                 let x1 = lu.solve(&b);
                 let x2 = lu.solve(&jac);
-                let lambda =
-                    -(dot(&g.slip_jacobian, &x1) + g.slip_bias) / dot(&g.slip_jacobian, &x2);
+                let lambda = -(dot(&g.slip_jacobian, &x1) + g.slip_bias + beta * g.slip)
+                    / dot(&g.slip_jacobian, &x2);
                 (
                     lambda,
                     ContactState::Stick,

@@ -109,6 +109,37 @@ pub fn point_scenario(base: &Scenario, values: &[AxisValue]) -> Result<Scenario,
     scenario_at(base, spec, &base_doc(base)?, values)
 }
 
+/// The scenario `base` with the number `value` written into `key` (and its
+/// `[sweep]` table dropped), parsed and checked again as a grid point is:
+/// what continuation varies.
+pub fn scenario_with(base: &Scenario, key: &str, value: f64) -> Result<Scenario, ScenarioError> {
+    let mut doc = base_doc(base)?;
+    if !key.contains('.') {
+        return Err(ScenarioError {
+            file: base.source.clone(),
+            key: key.into(),
+            value: String::new(),
+            rule: "a parameter key is a dotted TABLE.KEY (e.g. drive.speed_rpm, rig.m_b, contact.mu)".into(),
+            line: None,
+        });
+    }
+    set(&mut doc, key, &AxisValue::Number(value));
+    let text = toml::to_string(&doc).map_err(|e| ScenarioError {
+        file: base.source.clone(),
+        key: key.into(),
+        value: value.to_string(),
+        rule: e.to_string(),
+        line: None,
+    })?;
+    let sc = parse(&text, &base.source, &base.name).map_err(|e| ScenarioError {
+        key: key.into(),
+        value: value.to_string(),
+        rule: format!("the scenario with {key} = {value} is invalid: {e}"),
+        ..e
+    })?;
+    Ok(sc.renamed(&base.name))
+}
+
 /// The base scenario's TOML document without its `[sweep]` table (parsed
 /// once per grid: each point is a copy with its values set).
 fn base_doc(base: &Scenario) -> Result<toml::Table, ScenarioError> {

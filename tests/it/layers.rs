@@ -38,7 +38,7 @@ pub const LAYERS: [&[&str]; 11] = [
     &["scenario"],
     &["plot", "reduce", "eigen"],
     &["run"],
-    &["sweep"],
+    &["sweep", "bifurcation"],
     &["validate", "bench", "calibrate"],
     &["cli"],
 ];

@@ -4,6 +4,7 @@
 //! recordings read back with the real Rerun client and shown in its viewer,
 //! and the crate's layering.
 
+mod bifurcation;
 mod calibrate;
 mod cli;
 mod continuation;

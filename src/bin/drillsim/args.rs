@@ -179,6 +179,36 @@ pub enum Command {
         #[arg(long, value_name = "ENGINE", value_parser = ["mujoco"])]
         against: Option<String>,
     },
+    /// Follow the steady states of a speed-driven ROM scenario (rom.exact3,
+    /// rom.liao3) in one of its keys: the branch through the state the
+    /// scenario's own run ends in, with its stability (Floquet multipliers)
+    /// and special points (folds, period doublings, tori, grazings, stick
+    /// onsets); writes branches.csv, points.csv, continuation.json and
+    /// bifurcation.png.
+    ///
+    /// Example: drillsim continue scenarios/figs-4.6-4.8.toml --to 300
+    Continue {
+        /// Scenario file (TOML) of rom.exact3 or rom.liao3 with a speed drive.
+        scenario: PathBuf,
+        /// The parameter: a numeric scenario key (e.g. drive.speed_rpm,
+        /// rig.m_b, contact.mu).
+        #[arg(long, value_name = "KEY", default_value = "drive.speed_rpm")]
+        param: String,
+        /// The parameter's other end (the branch runs from the scenario's
+        /// value towards it).
+        #[arg(long, value_name = "VALUE", allow_negative_numbers = true)]
+        to: f64,
+        /// Output folder [default: out/continue/<scenario name>].
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// At most this many points on the branch.
+        #[arg(long, value_name = "N", default_value_t = 200)]
+        max_points: usize,
+        /// Largest step (scaled arclength: the parameter in units of 10 rpm
+        /// for the speed, of its own start value otherwise).
+        #[arg(long, value_name = "DS", default_value_t = 0.1)]
+        ds_max: f64,
+    },
     /// Calibrate a rig's free parameters on declared observations: every
     /// candidate of the spec's grid runs each observation's scenario;
     /// writes calibration.md/.json and the calibrated rig (TOML + URDF).

@@ -79,5 +79,13 @@ fn try_main(args: Cli) -> Result<(), Failure> {
             cli::bench(reps, &engine, grid.as_deref(), threads, mujoco, q)
         }
         Command::Calibrate { spec, out, threads } => cli::calibrate(&spec, out, threads, q),
+        Command::Continue {
+            scenario,
+            param,
+            to,
+            out,
+            max_points,
+            ds_max,
+        } => cli::continuation(&scenario, &param, to, out, max_points, ds_max, q),
     }
 }

@@ -1,0 +1,53 @@
+//! `drillsim continue`: branches of steady states of a scenario's ROM in one
+//! of its keys, with their stability and special points, written as tables
+//! and a bifurcation diagram.
+//!
+//! - [`problem`]: the scenario as a continuation problem (the ROM seen from
+//!   the stator, the key as the parameter) and its starting points;
+//! - [`outputs`]: `branches.csv`, `points.csv`, `continuation.json` and the
+//!   figure.
+
+pub mod outputs;
+pub mod problem;
+
+pub use problem::{continue_scenario, BranchRow, Request, SpecialRow, Study};
+
+/// What `drillsim continue` prints: the branch's size, its special points
+/// and where the files are.
+pub fn summary(study: &Study, dir: &std::path::Path) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let stable = study.rows.iter().filter(|r| r.stable).count();
+    let _ = writeln!(
+        s,
+        "{} points in {} ({} stable), {} special points:",
+        study.rows.len(),
+        study.key,
+        stable,
+        study.special.len()
+    );
+    let _ = writeln!(
+        s,
+        "  {:<6} {:>14} {:>11} {:>9} {:>7}  detail",
+        "label", "param", "rho_max mm", "period s", "stable"
+    );
+    for p in &study.special {
+        let _ = writeln!(
+            s,
+            "  {:<6} {:>14.6} {:>11.4} {:>9.5} {:>7}  {}",
+            p.label,
+            p.param,
+            1e3 * p.rho_max,
+            p.period,
+            if p.stable { "yes" } else { "no" },
+            p.detail
+        );
+    }
+    let _ = writeln!(
+        s,
+        "wrote {}: {}",
+        dir.display(),
+        outputs::FILES.join(", ")
+    );
+    s
+}

@@ -1,0 +1,185 @@
+//! The files of `drillsim continue` in its output folder, each written
+//! whole or not at all:
+//!
+//! - `branches.csv`: one row per point of every branch (the parameter, the
+//!   kind, the period, the lab-frame statistics, stability, the phase label,
+//!   the multipliers and the event signature): plot a branch in one line,
+//!   e.g. `rho_max` against `param` coloured by `stable`;
+//! - `points.csv`: the special points, labelled as COCO and AUTO label them
+//!   (`EP` the ends, `FP` folds, `PD` period doublings, `NS` tori, `HB`
+//!   Hopf points, `BP` branch points, `GR` grazings, `SC` signature
+//!   changes), each with what happens there;
+//! - `continuation.json`: what was asked (the scenario, its hash, the key,
+//!   the range, the settings) and how each branch ended;
+//! - `bifurcation.png`: the diagram ([`crate::plot::bifurcation`]).
+
+use super::problem::{Request, Study};
+use crate::plot::bifurcation::{draw, pieces, BifurcationPlan};
+use crate::sink::atomic::write_atomic;
+use crate::sink::csv::csv_field;
+use crate::sink::guard::{self, FolderLock, LockError, TargetError};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The files `drillsim continue` writes in its output folder.
+pub const FILES: [&str; 4] = [
+    "branches.csv",
+    "points.csv",
+    "continuation.json",
+    "bifurcation.png",
+];
+
+/// The header of `branches.csv`.
+pub const BRANCH_HEADER: &str = "branch,point,param,kind,period,rho_max,rho_mean,rho_min,whirl_ratio,contact_fraction,stick_fraction,stable,label,max_multiplier,signature,multipliers";
+
+/// The header of `points.csv`.
+pub const POINT_HEADER: &str = "branch,label,kind,param,period,rho_max,stable,detail";
+
+/// Checks every file the continuation will write in `dir` (before any
+/// work), creates the folder and locks it.
+pub fn take_folder(dir: &Path) -> Result<FolderLock, TakeError> {
+    guard::check_folder(dir, &FILES).map_err(TakeError::Target)?;
+    guard::create_folder(dir).map_err(TakeError::Io)?;
+    FolderLock::acquire(dir).map_err(TakeError::Locked)
+}
+
+/// Why the output folder cannot be used.
+#[derive(Debug)]
+pub enum TakeError {
+    /// A file there is not one drillsim may write (a link, a FIFO, ...).
+    Target(TargetError),
+    /// The folder cannot be created.
+    Io(std::io::Error),
+    /// Another process writes there.
+    Locked(LockError),
+}
+
+impl std::fmt::Display for TakeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TakeError::Target(e) => write!(f, "{e}"),
+            TakeError::Io(e) => write!(f, "{e}"),
+            TakeError::Locked(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+/// `branches.csv`'s text.
+pub fn branches_csv(study: &Study) -> String {
+    let mut s = String::from(BRANCH_HEADER);
+    s.push('\n');
+    for r in &study.rows {
+        let st = &r.stats;
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            r.branch,
+            r.point,
+            r.param,
+            r.kind,
+            r.period,
+            st.rho_max,
+            st.rho_mean,
+            st.rho_min,
+            st.whirl_ratio,
+            st.contact_fraction,
+            st.stick_fraction,
+            r.stable,
+            r.label,
+            r.max_multiplier,
+            csv_field(&r.signature),
+            csv_field(&r.multipliers),
+        );
+    }
+    s
+}
+
+/// `points.csv`'s text.
+pub fn points_csv(study: &Study) -> String {
+    let mut s = String::from(POINT_HEADER);
+    s.push('\n');
+    for p in &study.special {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{}",
+            p.branch,
+            csv_field(&p.label),
+            p.kind,
+            p.param,
+            p.period,
+            p.rho_max,
+            p.stable,
+            csv_field(&p.detail),
+        );
+    }
+    s
+}
+
+/// `continuation.json`'s value.
+pub fn manifest(req: &Request, study: &Study) -> serde_json::Value {
+    let s = &req.settings;
+    serde_json::json!({
+        "scenario": req.scenario.source,
+        "scenario_hash": req.scenario.hash(),
+        "model": req.scenario.model.name(),
+        "key": study.key,
+        "from": study.rows.first().map(|r| r.param),
+        "to": req.to,
+        "settings": {
+            "ds": s.ds,
+            "ds_min": s.ds_min,
+            "ds_max": s.ds_max,
+            "max_points": s.max_points,
+            "newton_tol": s.newton.tol,
+            "newton_max_iter": s.newton.max_iter,
+        },
+        "branches": study.ends.iter().enumerate().map(|(i, end)| serde_json::json!({
+            "branch": i,
+            "points": study.rows.iter().filter(|r| r.branch == i).count(),
+            "end": end,
+        })).collect::<Vec<_>>(),
+        "special": study.special,
+    })
+}
+
+/// The figure's plan: `rho_max` in mm against the parameter.
+pub fn plan(req: &Request, study: &Study) -> BifurcationPlan {
+    let branches: std::collections::BTreeSet<usize> = study.rows.iter().map(|r| r.branch).collect();
+    let mut all = Vec::new();
+    for b in branches {
+        let pts: Vec<(f64, f64, bool, String)> = study
+            .rows
+            .iter()
+            .filter(|r| r.branch == b)
+            .map(|r| (r.param, 1e3 * r.stats.rho_max, r.stable, r.label.to_string()))
+            .collect();
+        all.extend(pieces(&pts));
+    }
+    BifurcationPlan {
+        title: format!(
+            "{}: steady states in {} ({})",
+            req.scenario.name,
+            study.key,
+            req.scenario.model.name()
+        ),
+        x_label: study.key.clone(),
+        pieces: all,
+        special: study
+            .special
+            .iter()
+            .filter(|p| p.rho_max.is_finite())
+            .map(|p| (p.param, 1e3 * p.rho_max, p.label.clone()))
+            .collect(),
+        dots: Vec::new(),
+        clearance: 1e3 * req.scenario.params.clearance(),
+    }
+}
+
+/// Writes the four files into `dir` (which [`take_folder`] prepared).
+pub fn write(dir: &Path, req: &Request, study: &Study) -> std::io::Result<()> {
+    write_atomic(&dir.join("branches.csv"), branches_csv(study).as_bytes())?;
+    write_atomic(&dir.join("points.csv"), points_csv(study).as_bytes())?;
+    let json = serde_json::to_vec_pretty(&manifest(req, study)).map_err(std::io::Error::other)?;
+    write_atomic(&dir.join("continuation.json"), &json)?;
+    draw(dir, &plan(req, study))
+}
