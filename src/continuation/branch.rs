@@ -3,7 +3,9 @@
 //! special points (see [`super::special`]).
 
 use super::margin::{margin, Margin};
-use super::orbit::{linearise, steady_of, unknowns, Family, Kind, NewtonSettings, Steady};
+use super::orbit::{
+    linearise, residual, steady_of, unknowns, Family, Kind, NewtonSettings, Steady,
+};
 use super::special::{classify, locate, Special, SpecialKind};
 use super::system::Hybrid;
 use nalgebra::{DMatrix, DVector};
@@ -146,6 +148,70 @@ pub(crate) fn correct_arclength<F: Family>(
     Err(format!("no convergence in {} iterations", newton.max_iter))
 }
 
+/// At most this many chord iterations before the corrector falls back to
+/// Newton's method.
+const CHORD_MAX: usize = 10;
+
+/// The corrector with a frozen Jacobian (the chord method): the extended
+/// Jacobian `a0` of the previous point (its last row replaced by `tau`),
+/// factorised once; each iteration flows the state alone. At convergence
+/// the point is linearised once (its multipliers and the next tangent are
+/// the solution's own). `None` if it does not converge in [`CHORD_MAX`]
+/// iterations (the caller then uses Newton's method). Per point this costs
+/// one variational flow instead of one per Newton iteration.
+#[allow(clippy::type_complexity)]
+fn correct_chord<F: Family>(
+    fam: &F,
+    w_pred: &[f64],
+    tau: &[f64],
+    x_ref: &[f64],
+    sc: &[f64],
+    newton: &NewtonSettings,
+    a0: &DMatrix<f64>,
+) -> Option<(
+    Vec<f64>,
+    usize,
+    DMatrix<f64>,
+    Steady<<F::System as Hybrid>::Mode>,
+)> {
+    let k = w_pred.len() - 1;
+    let mut a = a0.clone();
+    for j in 0..=k {
+        a[(k, j)] = tau[j] / sc[j];
+    }
+    let lu = a.lu();
+    let mut w = w_pred.to_vec();
+    for it in 0..CHORD_MAX {
+        let r = residual(fam, &w[..k], w[k], x_ref, &newton.flow).ok()?;
+        let mut rhs = DVector::zeros(k + 1);
+        rhs.rows_mut(0, k).copy_from(&(-&r));
+        rhs[k] = -(0..=k)
+            .map(|j| tau[j] * (w[j] - w_pred[j]) / sc[j])
+            .sum::<f64>();
+        let dw = lu.solve(&rhs)?;
+        let rn = (0..k).map(|i| r[i].abs() / sc[i]).fold(0.0, f64::max);
+        let dn = (0..=k).map(|i| dw[i].abs() / sc[i]).fold(0.0, f64::max);
+        if !rn.is_finite() || !dn.is_finite() {
+            return None;
+        }
+        for (wi, d) in w.iter_mut().zip(dw.iter()) {
+            *wi += d;
+        }
+        if rn < newton.tol && dn < newton.tol {
+            let lin = linearise(fam, &w[..k], w[k], x_ref, &newton.flow).ok()?;
+            let mut a_new = DMatrix::zeros(k + 1, k + 1);
+            a_new.view_mut((0, 0), (k, k)).copy_from(&lin.ju);
+            a_new.view_mut((0, k), (k, 1)).copy_from(&lin.jp);
+            for j in 0..=k {
+                a_new[(k, j)] = tau[j] / sc[j];
+            }
+            let st = steady_of(fam, &w[..k], w[k], lin);
+            return Some((w, it + 1, a_new, st));
+        }
+    }
+    None
+}
+
 /// The unit tangent of the branch at a solution from its extended Jacobian
 /// `a` (whose last row is the previous tangent, or `e_p` at the start).
 pub(crate) fn tangent(a: &DMatrix<f64>, sc: &[f64], previous: &[f64]) -> Option<Vec<f64>> {
@@ -224,6 +290,8 @@ pub fn continue_branch<F: Family>(
     progress(&p0);
     points.push(p0);
     let mut ds = settings.ds;
+    // The last point's extended Jacobian, the chord corrector's matrix.
+    let mut a_last: Option<DMatrix<f64>> = None;
     let end = loop {
         if points.len() >= settings.max_points {
             break format!("{} points", settings.max_points);
@@ -231,12 +299,23 @@ pub fn continue_branch<F: Family>(
         let last = points.last().expect("a point");
         let w_last = point_vector(&last.steady, kind);
         let pred: Vec<f64> = (0..=k).map(|j| w_last[j] + ds * tau[j] * sc[j]).collect();
-        match correct_arclength(fam, &pred, &tau, &last.steady.x, &sc, &settings.newton) {
+        let chord = match &a_last {
+            Some(a0) if kind != Kind::Equilibrium => {
+                correct_chord(fam, &pred, &tau, &last.steady.x, &sc, &settings.newton, a0)
+            }
+            _ => None,
+        };
+        let corrected = match chord {
+            Some(c) => Ok(c),
+            None => correct_arclength(fam, &pred, &tau, &last.steady.x, &sc, &settings.newton),
+        };
+        match corrected {
             Ok((w_new, iters, a_new, st)) => {
                 let Some(tau_new) = tangent(&a_new, &sc, &tau) else {
                     break "no tangent".to_string();
                 };
                 let p = w_new[k];
+                a_last = Some(a_new);
                 let pt = point_of(st, &tau_new);
                 if let Some(kind_sp) = classify(last, &pt, kind) {
                     for sp in kind_sp {
@@ -253,11 +332,12 @@ pub fn continue_branch<F: Family>(
                 points.push(pt);
                 tau = tau_new;
                 // The corrector stops when both the residual and its last
-                // step are below the tolerance: a good prediction takes 3-4
-                // iterations (quadratic convergence from about 1e-3).
-                if iters <= 4 {
+                // step are below the tolerance: from a good prediction
+                // Newton takes 3-4 iterations (quadratic convergence from
+                // about 1e-3), the chord a few more (linear convergence).
+                if iters <= 5 {
                     ds = (ds * 1.5).min(settings.ds_max);
-                } else if iters >= 7 {
+                } else if iters >= 8 {
                     ds = (ds * 0.5).max(settings.ds_min);
                 }
                 // Approach a tangency geometrically: at most 0.9 of the way

@@ -224,6 +224,42 @@ pub(crate) fn linearise<F: Family>(
     }
 }
 
+/// The residual of the steady-state problem at `u = (x, [T])`, parameter
+/// `p`, without its Jacobian: one flow of the state alone (no variational
+/// equations), for the chord iterations of the corrector.
+pub(crate) fn residual<F: Family>(
+    fam: &F,
+    u: &[f64],
+    p: f64,
+    x_ref: &[f64],
+    s: &FlowSettings,
+) -> Result<DVector<f64>, FlowError> {
+    let sys = fam.at(p);
+    let n = sys.dim();
+    let kind = fam.kind(p);
+    let x = &u[..n];
+    match kind {
+        Kind::Equilibrium => Ok(field_at(&sys, x).1.into()),
+        Kind::Forced(_) | Kind::Autonomous => {
+            let period = match kind {
+                Kind::Forced(t) => t,
+                _ => u[n],
+            };
+            let end = period_map(&sys, x, period, s)?;
+            let k = unknowns(kind, n);
+            let mut r = DVector::zeros(k);
+            for i in 0..n {
+                r[i] = end[i] - x[i];
+            }
+            if kind == Kind::Autonomous {
+                let (_, fref) = field_at(&sys, x_ref);
+                r[n] = (0..n).map(|j| fref[j] * (x[j] - x_ref[j])).sum();
+            }
+            Ok(r)
+        }
+    }
+}
+
 /// Eigenvalues of a square matrix as `(re, im)`, largest modulus first.
 pub fn eigenvalues(a: &DMatrix<f64>) -> Vec<(f64, f64)> {
     let mut ev: Vec<(f64, f64)> = a
@@ -340,9 +376,6 @@ pub fn correct<F: Family>(
                 .fold(0.0, f64::max)
         };
         let (rn, dn) = (scaled(&lin.r), scaled(&du));
-        if std::env::var_os("DRILLSIM_TRACE").is_some() {
-            eprintln!("newton: |r| {rn:.3e} |du| {dn:.3e} T {:?} r {:?}", u.get(n), lin.r.as_slice());
-        }
         for (ui, d) in u.iter_mut().zip(du.iter()) {
             *ui += d;
         }

@@ -48,6 +48,11 @@ fn role(name: &str) -> Role {
 /// like a fold and its corrector singular).
 pub const STICK_DECAY: f64 = 10.0;
 
+/// A start state whose slip speed is below this share of the clearance
+/// times the drive speed is taken as sticking (where the stick holds): the
+/// corrector's tolerance, not a physical threshold.
+pub const STICK_TOL: f64 = 1e-6;
+
 /// A ROM under a constant speed drive, seen from the stator.
 #[derive(Debug, Clone, Copy)]
 pub struct Rotating<L, const N: usize> {
@@ -185,7 +190,21 @@ impl<L: Lagrangian<N>, const N: usize> Hybrid for Rotating<L, N> {
     }
 
     fn mode_of(&self, _t: f64, z: &[f64]) -> Mode {
-        self.sys.initial_mode(0.0, &self.phase(z), true)
+        let y = self.phase(z);
+        let mode = self.sys.initial_mode(0.0, &y, true);
+        // A corrected sticking orbit starts off the stick manifold by the
+        // corrector's tolerance (the simulator's threshold is 1e-12 m/s):
+        // within STICK_TOL of it, it sticks if the stick holds.
+        if let Mode::Slip(_) = mode {
+            let slip = self.sys.model.contact_geometry(&y.q, &y.v).slip;
+            if slip.abs() <= STICK_TOL * self.sys.clearance * self.omega.abs() {
+                let e = self.sys.evaluate(0.0, &y, Mode::Stick);
+                if self.sys.law.stick_holds(e.f_t, e.f_n) {
+                    return Mode::Stick;
+                }
+            }
+        }
+        mode
     }
 
     fn guard_name(&self, mode: Mode, guard: usize) -> &'static str {
