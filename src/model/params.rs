@@ -40,6 +40,58 @@ pub struct RomParams {
     pub c_t: f64,
     /// Viscous damping of the torsion `c_tor` \[N m s/rad\] (0 in the dissertation).
     pub c_tor: f64,
+    /// What only the tilting-disc models (`rom.tilt6`, `rom.tilt5`) read: the
+    /// rod's length and clamp, the disc's thickness, the imbalance's height,
+    /// the rod's weight and gravity. Absent from a file: the lab rig's.
+    #[serde(default)]
+    pub tilt: TiltParams,
+}
+
+/// Parameters of the tilting-disc models beyond the lumped ones (`docs/equations.md`,
+/// `rom.tilt6`). With [`RomParams::k_r`] (`k_t`) read as the rod's static tip
+/// stiffness without gravity, the tip free to tilt, they fix the rod's 2 x 2
+/// stiffness matrix per plane (a cantilever of this length, its `EI` from
+/// `1/k_r = L^3/(3 EI) + L^2 c_s`); the disc's diametral inertia is
+/// [`RomParams::i3`] and its polar one [`RomParams::i2`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TiltParams {
+    /// Rod length `L` from the clamp to the disc's centre \[m\].
+    pub rod_length: f64,
+    /// Rotational compliance of the clamp in bending `c_s` \[rad/(N m)\]
+    /// (0: a rigid clamp).
+    pub clamp_compliance: f64,
+    /// Thickness `h` of the disc: its two rim edges lie `h/2` above and below
+    /// its centre along its axis \[m\].
+    pub disc_thickness: f64,
+    /// Height `h_b` of the unbalanced mass above the disc's mid-plane, along
+    /// its axis \[m\].
+    pub imbalance_height: f64,
+    /// Mass of the rod \[kg\]: only its weight counts (it tensions the rod).
+    pub rod_mass: f64,
+    /// Gravity `g` along -z \[m/s^2\] (0: no gravity).
+    pub gravity: f64,
+}
+
+impl TiltParams {
+    /// The lab rig's ([`crate::rig::Rig::lab`]): a 0.885 m rod on a rigid
+    /// clamp, a 0.708 kg aluminium disc of 0.152 m (thickness from its mass,
+    /// 14.45 mm), the imbalance on its upper face (`h/2`), the 6.35 mm
+    /// aluminium rod's 75.7 g, standard gravity.
+    pub const LAB: TiltParams = TiltParams {
+        rod_length: 0.885,
+        clamp_compliance: 0.0,
+        disc_thickness: 1.445_081_816_316_070_1e-2,
+        imbalance_height: 7.225_409_081_580_350_4e-3,
+        rod_mass: 7.567_359_508_146_694e-2,
+        gravity: 9.81,
+    };
+}
+
+impl Default for TiltParams {
+    fn default() -> Self {
+        Self::LAB
+    }
 }
 
 impl RomParams {
@@ -105,9 +157,17 @@ pub const TABLE_3_2: ParameterTable = ParameterTable {
         c_r: 0.0,
         c_t: 0.0,
         c_tor: 0.0,
+        tilt: TiltParams {
+            rod_length: 0.5,
+            clamp_compliance: 0.0,
+            disc_thickness: 2.0e-3,
+            imbalance_height: 1.0e-3,
+            rod_mass: 0.0,
+            gravity: 9.81,
+        },
     },
     motor_torque: 4.05e-3,
-    assumptions: "e = 5 mm (d/4) and I3 = I2/2 are not in Table 3.2 and are assumed",
+    assumptions: "e = 5 mm (d/4) and I3 = I2/2 are not in Table 3.2 and are assumed; for the tilting-disc models a 0.5 m massless rod on a rigid clamp, a 2 mm disc with the imbalance on its upper face",
 };
 
 /// Table 3.3 (the dissertation's lab rig, used for comparison with the experiments).
@@ -133,9 +193,10 @@ pub const TABLE_3_3: ParameterTable = ParameterTable {
         c_r: 0.0,
         c_t: 0.0,
         c_tor: 0.0,
+        tilt: TiltParams::LAB,
     },
     motor_torque: 2.05e-2,
-    assumptions: "e = 0.0635 m is taken from App. C; I3 = I2/2 is assumed",
+    assumptions: "e = 0.0635 m is taken from App. C; I3 = I2/2 is assumed; the tilting-disc models take the lab rig's rod, disc and gravity (TiltParams::LAB)",
 };
 
 /// All shipped tables.

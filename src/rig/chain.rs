@@ -300,6 +300,44 @@ impl Chain {
             c_r: 0.0,
             c_t: 0.0,
             c_tor: 0.0,
+            tilt: self.tilt_params(),
+        }
+    }
+
+    /// What the tilting-disc models read beyond the lumped parameters, from
+    /// the chain: the rod's length (the rotor centre's depth below the
+    /// clamp at rest), the clamp's compliance (the `support` joint's, 0
+    /// without one), the rotor's thickness, the imbalance's height above the
+    /// disc's centre, the mass of the rod's bodies between the top disc and
+    /// the rotor body (the rotor body's half segment counts as disc), gravity.
+    pub fn tilt_params(&self) -> crate::model::params::TiltParams {
+        let o = self.rest_origins();
+        let depth = -(o[self.rotor.body][2] + self.rotor.centre[2]);
+        let clamp_compliance = self
+            .joints
+            .iter()
+            .find_map(|j| match j.kind {
+                JointKind::Ball { stiffness, .. } if j.name.starts_with("support") => {
+                    Some(1.0 / stiffness[0])
+                }
+                _ => None,
+            })
+            .unwrap_or(0.0);
+        crate::model::params::TiltParams {
+            rod_length: depth,
+            clamp_compliance,
+            disc_thickness: self.rotor.thickness,
+            imbalance_height: self
+                .imbalance
+                .map_or(0.0, |(_, p, _)| p[2] - self.rotor.centre[2]),
+            rod_mass: self
+                .bodies
+                .iter()
+                .take(self.rotor.body)
+                .skip(1)
+                .map(|b| b.mass)
+                .sum(),
+            gravity: crate::rig::GRAVITY,
         }
     }
 

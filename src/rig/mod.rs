@@ -16,7 +16,7 @@ pub mod provenance;
 pub mod urdf;
 pub mod view;
 
-use crate::model::params::RomParams;
+use crate::model::params::{RomParams, TiltParams};
 use serde::{Deserialize, Serialize};
 
 /// Standard gravity \[m/s^2\].
@@ -301,6 +301,22 @@ impl Rig {
             c_r: 0.0,
             c_t: 0.0,
             c_tor: 0.0,
+            tilt: self.tilt_params(),
+        }
+    }
+
+    /// What the tilting-disc models read beyond the lumped parameters: the
+    /// rod's length, the clamp's compliance (`1 / support.bending_stiffness`,
+    /// 0 on a rigid clamp), the disc's thickness, the imbalance's height (the
+    /// URDF puts it on the disc's upper face, `h/2`), the rod's mass, gravity.
+    pub fn tilt_params(&self) -> TiltParams {
+        TiltParams {
+            rod_length: self.rod.length,
+            clamp_compliance: self.support.map_or(0.0, |s| 1.0 / s.bending_stiffness),
+            disc_thickness: self.bottom_disc.thickness,
+            imbalance_height: 0.5 * self.bottom_disc.thickness,
+            rod_mass: self.rod_mass(),
+            gravity: GRAVITY,
         }
     }
 
