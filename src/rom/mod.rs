@@ -19,13 +19,16 @@
 //! in the printed equations.
 
 pub mod ad;
+pub mod cantilever;
 pub mod dense;
 pub mod dop853;
 pub mod events;
 pub mod hybrid;
 pub mod models;
 pub mod phase;
+pub mod rim;
 pub mod simulate;
+pub mod tilt;
 
 use num_dual::DualNum;
 
@@ -91,7 +94,8 @@ pub struct Kinematics {
     pub alpha: f64,
     /// Rotor spin rate \[rad/s\].
     pub alpha_dot: f64,
-    /// Tilt angle `psi` \[rad\] (5-DOF model; 0 otherwise).
+    /// Tilt angle `psi` \[rad\] (5-DOF model; the tilting-disc models: the
+    /// disc axis's angle from the vertical; 0 otherwise).
     pub psi: f64,
     /// Tilt rate \[rad/s\].
     pub psi_dot: f64,

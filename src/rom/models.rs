@@ -8,6 +8,8 @@
 //! | `rom.liao5` | rho, theta, phi, alpha, psi | alpha | Sec. 3.1.4: 3.39-3.43 |
 //! | `rom.exact4` | x, y, theta, alpha | theta | a bending energy that cannot wind up |
 //! | `rom.exact3` | `rom.exact4` with theta prescribed | (speed drive) | |
+//! | `rom.tilt6` | x, y, a, b (tilts), theta, alpha | theta | the tilting disc on the rod's 2 x 2 stiffness ([`super::tilt`]) |
+//! | `rom.tilt5` | `rom.tilt6` with theta prescribed | (speed drive) | |
 
 use super::{ContactGeometry, Eom, Kinematics, Lagrangian, PolarState, Scalar};
 use crate::model::params::RomParams;
