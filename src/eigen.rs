@@ -9,6 +9,7 @@
 //! speed drive the stator angle is prescribed and drops out.
 
 use crate::rom::models::{Cartesian, Tilt5, TwoSection, TwoSectionVariant};
+use crate::rom::tilt::TiltingDisc;
 use crate::rom::{Lagrangian, PolarState};
 use crate::scenario::{ModelKind, Scenario};
 use nalgebra::DMatrix;
@@ -48,6 +49,7 @@ pub fn describe(coordinate: &str) -> String {
         "alpha" => "rotor rotation (torsion)",
         "psi" => "rotor tilt",
         "x" | "y" => "lateral bending",
+        "a" | "b" => "disc tilt",
         _ => "",
     };
     format!("{coordinate} ({what})")
@@ -248,7 +250,21 @@ pub fn eigen(sc: &Scenario, force_contact: bool) -> EigenReport {
     let p = sc.params;
     let delta = p.clearance();
     let contact = force_contact || p.rho0 > delta;
-    let rho = equilibrium_rho(p.k_r, p.rho0, p.k_p, delta, contact);
+    let tilting = match sc.model {
+        ModelKind::Tilt6 | ModelKind::Tilt5 => {
+            Some(TiltingDisc::new(p).expect("a tilt scenario's rod is checked"))
+        }
+        _ => None,
+    };
+    // The tilting disc rests where gravity and the bend balance (found by
+    // Newton's method on its potential); in contact, eq. 3.53's radius.
+    let rho = match &tilting {
+        Some(m) if !contact => {
+            let q = m.static_equilibrium(0.0, 0.0);
+            q[0].hypot(q[1])
+        }
+        _ => equilibrium_rho(p.k_r, p.rho0, p.k_p, delta, contact),
+    };
     let pres = sc.model.speed_driven();
     let (k_p, c_p) = (sc.law.k_p, sc.law.c_p);
     let stator = if pres {
@@ -261,6 +277,7 @@ pub fn eigen(sc: &Scenario, force_contact: bool) -> EigenReport {
         ModelKind::Liao4 | ModelKind::Liao3 => format!("the Liao two-section ROM, {stator}"),
         ModelKind::Liao5 => format!("the Liao ROM with rotor tilt, {stator}"),
         ModelKind::Exact4 | ModelKind::Exact3 => format!("the Cartesian (exact) ROM, {stator}"),
+        ModelKind::Tilt6 | ModelKind::Tilt5 => format!("the tilting-disc ROM, {stator}"),
         ModelKind::Rapier => format!(
             "the multibody rig has no closed-form Jacobian: the Cartesian ROM (rom.exact4) with the rig's lumped parameters, {stator}"
         ),
@@ -295,6 +312,10 @@ pub fn eigen(sc: &Scenario, force_contact: bool) -> EigenReport {
         // with the rig's lumped parameters (stiffnesses from its springs).
         ModelKind::Exact4 | ModelKind::Exact3 | ModelKind::Rapier => {
             linearize(&Cartesian { p }, k_p, c_p, delta, rho, contact, pres)
+        }
+        ModelKind::Tilt6 | ModelKind::Tilt5 => {
+            let m = tilting.expect("built above");
+            linearize(&m, k_p, c_p, delta, rho, contact, pres)
         }
     };
     r.model = sc.model.name();

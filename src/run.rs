@@ -18,6 +18,7 @@ use crate::rom::hybrid::RomSystem;
 use crate::rom::models::{Cartesian, Tilt5, TwoSection, TwoSectionVariant};
 use crate::rom::phase::Phase;
 use crate::rom::simulate::simulate;
+use crate::rom::tilt::TiltingDisc;
 use crate::rom::Lagrangian;
 use crate::scenario::rig::{ChainSource, ResolvedRig, RigRequest, RomBase};
 use crate::scenario::{self, ModelKind, Parsed, Scenario, ScenarioError};
@@ -214,6 +215,11 @@ pub fn run_into(sc: &Scenario, sink: &mut dyn Sink) -> std::io::Result<RunReport
         )?,
         ModelKind::Liao5 => go(&system(sc, Tilt5 { p }), sc, sink)?,
         ModelKind::Exact4 | ModelKind::Exact3 => go(&system(sc, Cartesian { p }), sc, sink)?,
+        ModelKind::Tilt6 | ModelKind::Tilt5 => {
+            let model = TiltingDisc::new(p)
+                .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidInput, e))?;
+            go(&system(sc, model), sc, sink)?
+        }
         ModelKind::Rapier => {
             let setup = sc.rig.as_ref().expect("a rapier scenario carries its rig");
             let settings = crate::multibody::RapierSettings {

@@ -101,7 +101,7 @@ pub(super) fn parse(
                 ),
             )
         } else {
-            (format!("drive.{}", given[0]), format!("`{}` is torque driven: use `torque` or `motor` (or the speed-driven variant rom.liao3 / rom.exact3)", model.name()))
+            (format!("drive.{}", given[0]), format!("`{}` is torque driven: use `torque` or `motor` (or the speed-driven variant rom.liao3 / rom.exact3 / rom.tilt5)", model.name()))
         };
         return Err(c.err(&key, "", rule));
     }
@@ -113,16 +113,16 @@ pub(super) fn parse(
 }
 
 /// Checks `[drive] rotor_torque = x`: finite, and only beside the prescribed
-/// stator speed of `rom.liao3` / `rom.exact3` (the other models are refused
+/// stator speed of `rom.liao3` / `rom.exact3` / `rom.tilt5` (the other models are refused
 /// with the reason).
 fn rotor_torque(c: &Checker<'_>, x: f64, model: ModelKind) -> Result<f64, ScenarioError> {
     let x = c.finite("drive.rotor_torque", x)?;
     let why = match model {
-        ModelKind::Liao3 | ModelKind::Exact3 => None,
+        ModelKind::Liao3 | ModelKind::Exact3 | ModelKind::Tilt5 => None,
         ModelKind::Liao4 | ModelKind::Liao5 => {
             Some("its drive `torque` already works on the rotor (alpha)")
         }
-        ModelKind::Melakhessou4 | ModelKind::Exact4 => {
+        ModelKind::Melakhessou4 | ModelKind::Exact4 | ModelKind::Tilt6 => {
             Some("it is driven by `torque` on the stator and takes no second torque")
         }
         ModelKind::Rapier => Some("the rig takes no rotor torque from a scenario"),
@@ -132,7 +132,7 @@ fn rotor_torque(c: &Checker<'_>, x: f64, model: ModelKind) -> Result<f64, Scenar
             "drive.rotor_torque",
             x,
             format!(
-                "a motor torque on the rotor goes with a prescribed stator speed (rom.liao3, rom.exact3); `{}`: {why}",
+                "a motor torque on the rotor goes with a prescribed stator speed (rom.liao3, rom.exact3, rom.tilt5); `{}`: {why}",
                 model.name()
             ),
         ));

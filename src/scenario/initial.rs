@@ -125,7 +125,11 @@ pub(super) fn finish(
             ),
         ));
     }
-    if (model == ModelKind::Exact3 || model == ModelKind::Exact4) && rho == 0.0 {
+    if matches!(
+        model,
+        ModelKind::Exact3 | ModelKind::Exact4 | ModelKind::Tilt6 | ModelKind::Tilt5
+    ) && rho == 0.0
+    {
         return Err(c.err(
             "initial.rho",
             rho,

@@ -15,7 +15,7 @@
 //!
 //! ```toml
 //! schema = 1
-//! model = "rom.liao3"          # rom.melakhessou4 | rom.liao4 | rom.liao3 | rom.liao5 | rom.exact4 | rom.exact3
+//! model = "rom.liao3"          # rom.melakhessou4 | rom.liao4 | rom.liao3 | rom.liao5 | rom.exact4 | rom.exact3 | rom.tilt6 | rom.tilt5
 //! duration = 60.0              # s
 //! [rig]                        # a shipped table and/or any parameter by its key
 //! table = "table-3.3"
@@ -97,19 +97,25 @@ pub enum ModelKind {
     Exact4,
     /// The Cartesian model with the stator speed prescribed.
     Exact3,
+    /// The tilting-disc model (lateral position, two tilts, torsion), torque drive.
+    Tilt6,
+    /// The tilting-disc model with the stator speed prescribed.
+    Tilt5,
     /// The multibody rig (URDF) in Rapier.
     Rapier,
 }
 
 impl ModelKind {
     /// All models with their scenario names.
-    pub const ALL: [(&'static str, ModelKind); 7] = [
+    pub const ALL: [(&'static str, ModelKind); 9] = [
         ("rom.melakhessou4", ModelKind::Melakhessou4),
         ("rom.liao4", ModelKind::Liao4),
         ("rom.liao3", ModelKind::Liao3),
         ("rom.liao5", ModelKind::Liao5),
         ("rom.exact4", ModelKind::Exact4),
         ("rom.exact3", ModelKind::Exact3),
+        ("rom.tilt6", ModelKind::Tilt6),
+        ("rom.tilt5", ModelKind::Tilt5),
         ("rapier", ModelKind::Rapier),
     ];
 
@@ -124,7 +130,10 @@ impl ModelKind {
 
     /// Whether the model prescribes the stator speed (needs a speed drive).
     pub fn speed_driven(self) -> bool {
-        matches!(self, ModelKind::Liao3 | ModelKind::Exact3)
+        matches!(
+            self,
+            ModelKind::Liao3 | ModelKind::Exact3 | ModelKind::Tilt5
+        )
     }
 }
 
@@ -349,6 +358,11 @@ impl Parsed {
     pub fn finish(self, rig: ResolvedRig) -> Result<Scenario, ScenarioError> {
         let c = Checker::new(&self.source, &self.text);
         let (params, mut rig) = rig::finish(&c, self.rig, rig)?;
+        if matches!(self.model, ModelKind::Tilt6 | ModelKind::Tilt5) {
+            crate::rom::tilt::TiltingDisc::new(params).map_err(|rule| {
+                c.err("rig.clamp_compliance", params.tilt.clamp_compliance, rule)
+            })?;
+        }
         let damping = match self.damping {
             Some(contact::ContactLoss::Damping(x)) => {
                 if let Some(r) = rig.as_mut() {

@@ -39,6 +39,12 @@ pub(super) struct RawRig {
     pub(super) c_r: Option<f64>,
     pub(super) c_t: Option<f64>,
     pub(super) c_tor: Option<f64>,
+    pub(super) rod_length: Option<f64>,
+    pub(super) clamp_compliance: Option<f64>,
+    pub(super) disc_thickness: Option<f64>,
+    pub(super) imbalance_height: Option<f64>,
+    pub(super) rod_mass: Option<f64>,
+    pub(super) gravity: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -131,7 +137,7 @@ type RomKey = (&'static str, bool, fn(&mut RomParams) -> &mut f64);
 
 /// The ROM parameters a `[rig]` key may set: key, strictly positive (else
 /// non-negative), and the slot in [`RomParams`].
-const ROM_KEYS: [RomKey; 16] = [
+const ROM_KEYS: [RomKey; 22] = [
     ("rig.m", true, |p| &mut p.m),
     ("rig.m_b", false, |p| &mut p.m_b),
     ("rig.e", false, |p| &mut p.e),
@@ -148,11 +154,22 @@ const ROM_KEYS: [RomKey; 16] = [
     ("rig.c_r", false, |p| &mut p.c_r),
     ("rig.c_t", false, |p| &mut p.c_t),
     ("rig.c_tor", false, |p| &mut p.c_tor),
+    // The tilting-disc models' (rom.tilt6, rom.tilt5; the others ignore them).
+    ("rig.rod_length", true, |p| &mut p.tilt.rod_length),
+    ("rig.clamp_compliance", false, |p| {
+        &mut p.tilt.clamp_compliance
+    }),
+    ("rig.disc_thickness", false, |p| &mut p.tilt.disc_thickness),
+    ("rig.imbalance_height", false, |p| {
+        &mut p.tilt.imbalance_height
+    }),
+    ("rig.rod_mass", false, |p| &mut p.tilt.rod_mass),
+    ("rig.gravity", false, |p| &mut p.tilt.gravity),
 ];
 
 impl RawRig {
     /// The values of [`ROM_KEYS`], in that order.
-    fn rom_values(&self) -> [Option<f64>; 16] {
+    fn rom_values(&self) -> [Option<f64>; 22] {
         [
             self.m,
             self.m_b,
@@ -170,6 +187,12 @@ impl RawRig {
             self.c_r,
             self.c_t,
             self.c_tor,
+            self.rod_length,
+            self.clamp_compliance,
+            self.disc_thickness,
+            self.imbalance_height,
+            self.rod_mass,
+            self.gravity,
         ]
     }
 }
@@ -254,6 +277,12 @@ fn multibody(
         ("c_r", r.c_r.is_some()),
         ("c_t", r.c_t.is_some()),
         ("c_tor", r.c_tor.is_some()),
+        ("rod_length", r.rod_length.is_some()),
+        ("clamp_compliance", r.clamp_compliance.is_some()),
+        ("disc_thickness", r.disc_thickness.is_some()),
+        ("imbalance_height", r.imbalance_height.is_some()),
+        ("rod_mass", r.rod_mass.is_some()),
+        ("gravity", r.gravity.is_some()),
     ] {
         if given {
             return Err(c.err(

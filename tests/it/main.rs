@@ -25,6 +25,7 @@ mod rolling_contact;
 mod signals;
 mod support;
 mod sweep;
+mod tilt;
 mod urdf_files;
 mod validation;
 mod viewer;
