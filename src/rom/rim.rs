@@ -70,7 +70,7 @@ fn on_edge<D: Scalar>(c: [D; 2], frame: &[[D; 3]; 3], radius: f64, zeta: f64) ->
         let f1 = p[0] * dp[0] + p[1] * dp[1];
         let f2 = dp[0] * dp[0] + dp[1] * dp[1] - p[0] * (p[0] - base[0]) - p[1] * (p[1] - base[1]);
         let step = f1 / f2;
-        s = s - step;
+        s -= step;
         if step.re().abs() < 1e-12 {
             extra += 1;
             if extra > EXTRA_STEPS {

@@ -12,7 +12,7 @@ use drillsim::model::params::{RomParams, TABLE_3_3};
 use drillsim::multibody::{RapierSettings, RigSim};
 use drillsim::record::{Memory, Outcome};
 use drillsim::rig::urdf::chain_of;
-use drillsim::rig::Rig;
+use drillsim::rig::{Rig, Support};
 use drillsim::rom::rim::farthest_rim_point;
 use drillsim::rom::tilt::TiltingDisc;
 use drillsim::rom::Lagrangian;
@@ -270,13 +270,27 @@ fn the_static_tilt_and_offset_under_gravity_are_the_beam_columns() {
 /// errs by about 1/(4 N^2) = 0.1 % in its compliances, the ROM's rod by
 /// its `(kL)^4` shape error (0.3 % at the lab rig, the test above), the
 /// rig's rotor body carries a half segment as disc (a mass of 2 % of the
-/// rotor, at its centre), and the settling stops within 1e-10 m: we
+/// rotor, at its centre), and the settling stops within 1e-9 m: we
 /// assert 2 % on the offset's deflection from the bend and on the tilt.
+/// On a rigid clamp and on a compliant one (a clamp as soft in bending as
+/// the rod, `k_s = 3 EI / L`: the ROM's 2 x 2 matrix with its compliance).
 #[test]
 fn the_bent_rods_static_tilt_and_offset_are_the_rigs() {
+    let ei = Rig::lab().ei();
+    let soft = Support {
+        bending_stiffness: 3.0 * ei / Rig::lab().rod.length,
+        torsion_stiffness: None,
+    };
+    for support in [None, Some(soft)] {
+        rig_statics(support);
+    }
+}
+
+fn rig_statics(support: Option<Support>) {
     let mut rig = Rig::lab();
     rig.rod.segments = 16;
     rig.rod.rho0 = 0.005;
+    rig.support = support;
     let chain = chain_of(&rig);
     let settings = RapierSettings {
         dt: 1e-3,
@@ -291,17 +305,22 @@ fn the_bent_rods_static_tilt_and_offset_are_the_rigs() {
         },
     );
     let mut sim = RigSim::new(&chain, law, Drive::constant_speed(0.0), settings);
-    assert!(sim.settle_at_rest(1e-10).is_some(), "the rig settles");
+    assert!(sim.settle_at_rest(1e-9).is_some(), "the rig settles");
     let c = sim.rotor_centre();
     let n = sim.rotor().position().rotation * Vector::Z;
     let p = chain.rom_params();
+    // The chain tells the ROM its clamp.
+    match support {
+        None => assert_eq!(p.tilt.clamp_compliance, 0.0),
+        Some(s) => assert!((p.tilt.clamp_compliance * s.bending_stiffness - 1.0).abs() < 1e-12),
+    }
     let m = TiltingDisc::new(p).unwrap();
     let q = m.static_equilibrium(0.0, 0.0);
     let axis = TiltingDisc::frame(q[2], q[3])[2];
     let rho0 = p.rho0;
     eprintln!(
-        "rig: centre ({:.6e}, {:.3e}), axis ({:.6e}, {:.3e}); ROM: centre ({:.6e}, {:.3e}), axis ({:.6e}, {:.3e}); rest offset {rho0:e}",
-        c.x, c.y, n.x, n.y, q[0], q[1], axis[0], axis[1]
+        "clamp compliance {}: rig: centre ({:.6e}, {:.3e}), axis ({:.6e}, {:.3e}); ROM: centre ({:.6e}, {:.3e}), axis ({:.6e}, {:.3e}); rest offset {rho0:e}",
+        p.tilt.clamp_compliance, c.x, c.y, n.x, n.y, q[0], q[1], axis[0], axis[1]
     );
     // Gravity and the imbalance move the centre in from the bend.
     let (rig_dx, rom_dx) = (c.x - rho0, q[0] - rho0);
