@@ -31,9 +31,10 @@
 //! material point's tangential velocity.
 
 use super::cantilever::{Cantilever, Shortening};
-use super::rim::{farthest_rim_point, RimPoint};
-use super::{Kinematics, Lagrangian, PolarState, Scalar};
+use super::rim::{farthest_edge, farthest_rim_point, point_at, RimPoint};
+use super::{ContactGeometry, Kinematics, Lagrangian, PolarState, Scalar};
 use crate::model::params::RomParams;
+use num_dual::Dual64;
 use num_dual::HyperDual64;
 
 /// One bending plane of the rod, in the stator frame.
@@ -378,6 +379,56 @@ impl Lagrangian<6> for TiltingDisc {
 
     /// The disc's centre from the polar state; its tilt the static one for
     /// that centre (the potential's minimum over the tilts), at rest.
+    /// Closed form (by the envelope theorem; `tests/it/tilt.rs` checks it
+    /// against the automatic derivation): with the contact point `P = c + r`
+    /// held on the disc, `d rho/dq_k = e_r . dP/dq_k` and the slip's Jacobian
+    /// `e_t . dP/dq_k`, where `dP/dq = (e_x, e_y, e_x x r, R_x(a) e_y x r, 0, n x r)`
+    /// (the spin moves the point along the rim: no change of `rho`); the
+    /// Jacobian's rate along `q'` by one dual evaluation of the slip.
+    fn contact_geometry(&self, q: &[f64; 6], v: &[f64; 6]) -> ContactGeometry<6> {
+        let frame = Self::frame(q[2], q[3]);
+        let radius = self.p.rotor_radius();
+        let c = [q[0], q[1]];
+        let (zeta, s) = farthest_edge(c, &frame, radius, 0.5 * self.p.tilt.disc_thickness);
+        let rim = point_at(c, &frame, radius, zeta, s);
+        let [px, py] = rim.horizontal;
+        let er = [px / rim.radius, py / rim.radius, 0.0];
+        let et = [-er[1], er[0], 0.0];
+        let r = rim.offset;
+        let cross = |u: [f64; 3], w: [f64; 3]| {
+            [
+                u[1] * w[2] - u[2] * w[1],
+                u[2] * w[0] - u[0] * w[2],
+                u[0] * w[1] - u[1] * w[0],
+            ]
+        };
+        let dot = |u: [f64; 3], w: [f64; 3]| u[0] * w[0] + u[1] * w[1] + u[2] * w[2];
+        let (rxer, rxet) = (cross(r, er), cross(r, et));
+        let ja = [1.0, 0.0, 0.0];
+        let jb = [0.0, q[2].cos(), q[2].sin()];
+        let n = frame[2];
+        let grad_rho = [er[0], er[1], dot(ja, rxer), dot(jb, rxer), 0.0, 0.0];
+        let slip_jacobian = [
+            et[0],
+            et[1],
+            dot(ja, rxet),
+            dot(jb, rxet),
+            0.0,
+            dot(n, rxet),
+        ];
+        let q_dir: [Dual64; 6] = core::array::from_fn(|k| Dual64::new(q[k], v[k]));
+        let vd = v.map(Dual64::from);
+        let along = |j: &[f64; 6]| j.iter().zip(v).map(|(a, b)| a * b).sum::<f64>();
+        ContactGeometry {
+            rho: rim.radius - radius,
+            rho_dot: along(&grad_rho),
+            grad_rho,
+            slip: along(&slip_jacobian),
+            slip_jacobian,
+            slip_bias: self.slip_velocity(&q_dir, &vd).eps,
+        }
+    }
+
     fn from_polar(&self, s: &PolarState) -> ([f64; 6], [f64; 6]) {
         let g = s.theta + s.phi;
         let g_d = s.theta_dot + s.phi_dot;

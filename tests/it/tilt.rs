@@ -508,6 +508,47 @@ fn the_contact_slips_with_the_rim_points_material_velocity() {
     }
 }
 
+/// The model's closed-form contact geometry (envelope theorem) is the
+/// automatic derivation's (dual numbers through the rim's Newton
+/// iteration), at random states, 1e-9 relative (the derivation's Newton
+/// steps converge to rounding).
+#[test]
+fn the_contact_geometrys_closed_form_is_the_automatic_derivation() {
+    let p = lab(false);
+    let m = TiltingDisc::new(p).unwrap();
+    let mut st = 5u64;
+    for _ in 0..200 {
+        let q: [f64; 6] = [
+            0.02 * next(&mut st),
+            0.02 * next(&mut st),
+            0.03 * next(&mut st),
+            0.03 * next(&mut st),
+            3.0 * next(&mut st),
+            3.0 * next(&mut st),
+        ];
+        let v: [f64; 6] =
+            std::array::from_fn(|k| [0.1, 0.1, 1.0, 1.0, 5.0, 20.0][k] * next(&mut st));
+        let a = m.contact_geometry(&q, &v);
+        let b = drillsim::rom::ad::contact_geometry(&m, &q, &v);
+        let close = |x: f64, y: f64, scale: f64| (x - y).abs() <= 1e-9 * scale;
+        assert!(
+            close(a.rho, b.rho, 1e-2) && close(a.rho_dot, b.rho_dot, 1.0),
+            "{a:?}\n{b:?}"
+        );
+        assert!(
+            close(a.slip, b.slip, 1.0) && close(a.slip_bias, b.slip_bias, 10.0),
+            "{a:?}\n{b:?}"
+        );
+        for k in 0..6 {
+            assert!(close(a.grad_rho[k], b.grad_rho[k], 1.0), "{a:?}\n{b:?}");
+            assert!(
+                close(a.slip_jacobian[k], b.slip_jacobian[k], 1.0),
+                "{a:?}\n{b:?}"
+            );
+        }
+    }
+}
+
 fn run(text: &str) -> Memory {
     let sc = drillsim::run::load_text(text, "<test>", "test").unwrap_or_else(|e| panic!("{e}"));
     let mut m = Memory::default();
