@@ -30,6 +30,19 @@ pub fn equations_of_motion<L: Lagrangian<N>, const N: usize>(
             mass[j][i] = mij;
         }
     }
+    Eom {
+        mass,
+        force: generalized_force(model, q, v),
+    }
+}
+
+/// `f` of [`equations_of_motion`] alone (for a model that states its mass
+/// matrix in closed form).
+pub fn generalized_force<L: Lagrangian<N>, const N: usize>(
+    model: &L,
+    q: &[f64; N],
+    v: &[f64; N],
+) -> [f64; N] {
     let mut force = [0.0; N];
     // (dp_i/dq) q' from T(q + eps1 q', q' + eps2 e_i).
     let q_dir: [HyperDual64; N] = core::array::from_fn(|k| HyperDual64::new(q[k], v[k], 0.0, 0.0));
@@ -49,7 +62,7 @@ pub fn equations_of_motion<L: Lagrangian<N>, const N: usize>(
         vi[i].eps = 1.0;
         *fi += l.eps - model.dissipation(&qd, &vi).eps;
     }
-    Eom { mass, force }
+    force
 }
 
 /// Contact geometry by differentiation of `rho(q)` and `V_rel(q, q')`.

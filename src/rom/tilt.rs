@@ -32,7 +32,7 @@
 
 use super::cantilever::{Cantilever, Shortening};
 use super::rim::{farthest_edge, farthest_rim_point, point_at, RimPoint};
-use super::{ContactGeometry, Kinematics, Lagrangian, PolarState, Scalar};
+use super::{ContactGeometry, Eom, Kinematics, Lagrangian, PolarState, Scalar};
 use crate::model::params::RomParams;
 use num_dual::Dual64;
 use num_dual::HyperDual64;
@@ -379,6 +379,82 @@ impl Lagrangian<6> for TiltingDisc {
 
     /// The disc's centre from the polar state; its tilt the static one for
     /// that centre (the potential's minimum over the tilts), at rest.
+    /// The mass matrix in closed form, `M = sum J^T m J` over the disc's
+    /// centre (`J_c`: `e_x`, `e_y` and the rise's gradient), its rotation (the
+    /// tilt-frame rates `(a' cos b, b', a' sin b + alpha')` with `I_d, I_d, I_p`),
+    /// the stator and the point mass (`J_c - [r_b]x J_omega`); the forces by
+    /// automatic differentiation. `tests/it/tilt.rs` checks it against the
+    /// automatic derivation.
+    fn equations_of_motion(&self, q: &[f64; 6], v: &[f64; 6]) -> Eom<6> {
+        let p = &self.p;
+        let (ur, ut) = self.deflections(q);
+        let kappa = self.rest_curvature();
+        let grad = |s: &Shortening, u: [f64; 2], k: f64| -> [f64; 2] {
+            [
+                u[0] * s.g[0][0] + u[1] * s.g[0][1] + k * s.h[0],
+                u[0] * s.g[1][0] + u[1] * s.g[1][1] + k * s.h[1],
+            ]
+        };
+        let (gr, gt) = (
+            grad(&self.radial.rise, ur, kappa),
+            grad(&self.tangential.rise, ut, 0.0),
+        );
+        // Columns k of the Jacobians: centre (3), angular velocity (3).
+        let [u1, u2, n] = Self::frame(q[2], q[3]);
+        let (sa, ca) = q[5].sin_cos();
+        let rb: [f64; 3] = core::array::from_fn(|k| {
+            u1[k] * ca * p.e + u2[k] * sa * p.e + n[k] * p.tilt.imbalance_height
+        });
+        let jw: [[f64; 3]; 6] = [
+            [0.0; 3],
+            [0.0; 3],
+            [1.0, 0.0, 0.0],
+            [0.0, q[2].cos(), q[2].sin()],
+            [0.0; 3],
+            n,
+        ];
+        let jc: [[f64; 3]; 6] = core::array::from_fn(|k| {
+            let e: [f64; 6] = core::array::from_fn(|i| if i == k { 1.0 } else { 0.0 });
+            let (vr, vt) = self.deflection_rates(q, &e);
+            let z = gr[0] * vr[0] + gr[1] * vr[1] + gt[0] * vt[0] + gt[1] * vt[1];
+            [e[0], e[1], z]
+        });
+        let jb: [[f64; 3]; 6] = core::array::from_fn(|k| {
+            let w = jw[k];
+            [
+                jc[k][0] + w[1] * rb[2] - w[2] * rb[1],
+                jc[k][1] + w[2] * rb[0] - w[0] * rb[2],
+                jc[k][2] + w[0] * rb[1] - w[1] * rb[0],
+            ]
+        });
+        // Tilt-frame rates per coordinate: (a' cos b, b', a' sin b + alpha').
+        let (sb, cb) = q[3].sin_cos();
+        let jr: [[f64; 3]; 6] = [
+            [0.0; 3],
+            [0.0; 3],
+            [cb, 0.0, sb],
+            [0.0, 1.0, 0.0],
+            [0.0; 3],
+            [0.0, 0.0, 1.0],
+        ];
+        let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        let mut mass = [[0.0; 6]; 6];
+        for i in 0..6 {
+            for j in i..6 {
+                let rot =
+                    p.i3 * (jr[i][0] * jr[j][0] + jr[i][1] * jr[j][1]) + p.i2 * jr[i][2] * jr[j][2];
+                let mij = p.m * dot(jc[i], jc[j]) + p.m_b * dot(jb[i], jb[j]) + rot;
+                mass[i][j] = mij;
+                mass[j][i] = mij;
+            }
+        }
+        mass[4][4] += p.i1;
+        Eom {
+            mass,
+            force: super::ad::generalized_force(self, q, v),
+        }
+    }
+
     /// Closed form (by the envelope theorem; `tests/it/tilt.rs` checks it
     /// against the automatic derivation): with the contact point `P = c + r`
     /// held on the disc, `d rho/dq_k = e_r . dP/dq_k` and the slip's Jacobian

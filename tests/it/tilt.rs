@@ -549,6 +549,37 @@ fn the_contact_geometrys_closed_form_is_the_automatic_derivation() {
     }
 }
 
+/// The model's closed-form mass matrix is the automatic derivation's (the
+/// Hessian of its kinetic energy in the rates), at random states, 1e-12 of
+/// the largest entry.
+#[test]
+fn the_mass_matrixs_closed_form_is_the_automatic_derivation() {
+    let mut p = lab(false);
+    p.rho0 = 0.019;
+    let m = TiltingDisc::new(p).unwrap();
+    let mut st = 3u64;
+    for _ in 0..200 {
+        let q: [f64; 6] =
+            std::array::from_fn(|k| [0.02, 0.02, 0.1, 0.1, 3.0, 3.0][k] * next(&mut st));
+        let v: [f64; 6] =
+            std::array::from_fn(|k| [0.1, 0.1, 1.0, 1.0, 5.0, 20.0][k] * next(&mut st));
+        let a = m.equations_of_motion(&q, &v);
+        let b = drillsim::rom::ad::equations_of_motion(&m, &q, &v);
+        let scale = b.mass.iter().flatten().fold(0.0f64, |x, y| x.max(y.abs()));
+        for i in 0..6 {
+            for j in 0..6 {
+                assert!(
+                    (a.mass[i][j] - b.mass[i][j]).abs() <= 1e-12 * scale,
+                    "{i} {j}: {:?} vs {:?}",
+                    a.mass,
+                    b.mass
+                );
+            }
+            assert_eq!(a.force[i], b.force[i]);
+        }
+    }
+}
+
 fn run(text: &str) -> Memory {
     let sc = drillsim::run::load_text(text, "<test>", "test").unwrap_or_else(|e| panic!("{e}"));
     let mut m = Memory::default();
