@@ -99,7 +99,9 @@ fn read_urdf(parsed: &Parsed, u: &str) -> Result<(String, Chain), ScenarioError>
 
 /// The prepare step: reads the rig a parsed scenario names (a URDF, the
 /// built-in lab rig's chain; for a reduced-order model of a URDF, its
-/// parameters identified from the multibody model, a few seconds) and
+/// parameters identified from the multibody model, a few seconds; for the
+/// tilting-disc models, which carry gravity themselves, the chain's own
+/// parameters without gravity, [`crate::rig::chain::Chain::rom_params`]) and
 /// finishes the scenario's checks.
 pub fn prepare(parsed: Parsed) -> Result<Scenario, ScenarioError> {
     let rig = match parsed.rig() {
@@ -112,7 +114,11 @@ pub fn prepare(parsed: Parsed) -> Result<Scenario, ScenarioError> {
             ..
         } => {
             let (_, chain) = read_urdf(&parsed, u)?;
-            ResolvedRig::Params(crate::reduce::identify(&chain).params)
+            if matches!(parsed.model(), ModelKind::Tilt6 | ModelKind::Tilt5) {
+                ResolvedRig::Params(chain.rom_params())
+            } else {
+                ResolvedRig::Params(crate::reduce::identify(&chain).params)
+            }
         }
         RigRequest::Multibody {
             chain: ChainSource::Urdf(u),

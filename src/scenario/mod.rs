@@ -336,6 +336,11 @@ impl Parsed {
         &self.rig
     }
 
+    /// The model the scenario runs.
+    pub fn model(&self) -> ModelKind {
+        self.model
+    }
+
     /// Where the scenario came from (the file, or `<embedded default>`).
     pub fn source(&self) -> &str {
         &self.source

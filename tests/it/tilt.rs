@@ -580,6 +580,55 @@ fn the_mass_matrixs_closed_form_is_the_automatic_derivation() {
     }
 }
 
+/// `rom.tilt5` / `rom.tilt6` run from a scenario as the other models do:
+/// the tilt keys land in the parameters, the multibody rig refuses them, a
+/// clamp softer than the rod's stiffness is refused, and a URDF gives the
+/// chain's own parameters (gravity is the model's).
+#[test]
+fn the_tilting_disc_runs_from_a_scenario_with_its_keys() {
+    let base = "schema = 1\nmodel = \"rom.tilt5\"\nduration = 0.5\n[rig]\ntable = \"table-3.3\"\nrod_length = 0.8\nclamp_compliance = 0.01\ndisc_thickness = 0.01\nimbalance_height = 0.002\nrod_mass = 0.05\ngravity = 9.0\n[contact]\npair = \"rubber-aluminium\"\n[drive]\nspeed_rpm = 55.6\n";
+    let sc = drillsim::run::load_text(base, "<test>", "test").unwrap_or_else(|e| panic!("{e}"));
+    let t = sc.params.tilt;
+    assert_eq!(
+        [
+            t.rod_length,
+            t.clamp_compliance,
+            t.disc_thickness,
+            t.imbalance_height,
+            t.rod_mass,
+            t.gravity
+        ],
+        [0.8, 0.01, 0.01, 0.002, 0.05, 9.0]
+    );
+    let m = run(base);
+    assert!(m.samples.len() > 10 && m.samples.iter().all(|s| s.psi.is_finite()));
+    // Torque-driven rom.tilt6 on the same rig.
+    let six = base
+        .replace("rom.tilt5", "rom.tilt6")
+        .replace("speed_rpm = 55.6", "torque = 0.0");
+    run(&six);
+    // The rig takes none of them.
+    let rapier = "schema = 1\nmodel = \"rapier\"\nduration = 0.5\n[rig]\ngravity = 9.0\n[contact]\npair = \"rubber-aluminium\"\n[drive]\nspeed_rpm = 50.0\n";
+    let e = drillsim::run::load_text(rapier, "<test>", "test").unwrap_err();
+    assert_eq!(e.key, "rig.gravity", "{e}");
+    // A clamp softer than K_r = 27.2 N/m allows (1/K_r < L^2 c_s).
+    let soft = base.replace("clamp_compliance = 0.01", "clamp_compliance = 1.0");
+    let e = drillsim::run::load_text(&soft, "<test>", "test").unwrap_err();
+    assert_eq!(e.key, "rig.clamp_compliance", "{e}");
+    // From a URDF: the chain's own parameters.
+    let urdf = format!(
+        "schema = 1\nmodel = \"rom.tilt6\"\nduration = 0.5\n[rig]\nurdf = \"{}/models/lab-rig-nominal.urdf\"\n[contact]\npair = \"rubber-aluminium\"\n[drive]\ntorque = 0.0\n[initial]\nrho = 0.01\n",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let sc = drillsim::run::load_text(&urdf, "<test>", "test").unwrap_or_else(|e| panic!("{e}"));
+    let chain = drillsim::rig::urdf::read(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/models/lab-rig-nominal.urdf"
+    )))
+    .unwrap();
+    assert_eq!(sc.params, chain.rom_params());
+}
+
 fn run(text: &str) -> Memory {
     let sc = drillsim::run::load_text(text, "<test>", "test").unwrap_or_else(|e| panic!("{e}"));
     let mut m = Memory::default();
