@@ -197,6 +197,43 @@ fn the_campbell_diagram_of_the_disc_at_a_cantilevers_tip_is_the_closed_forms() {
     eprintln!("largest relative error of the natural frequencies: {worst:e}");
 }
 
+/// With gravity (the disc hanging, no imbalance, massless rod) the natural
+/// frequencies at rest are those of the 2 x 2 problem with the textbook
+/// consistent geometric stiffness of a beam element under the tension
+/// `T = m g`, clamped-free: `K + T/(30 L) [[36, -3L], [-3L, 4L^2]]`
+/// (Przemieniecki), 1e-6 relative (the finite differences).
+#[test]
+fn the_hanging_discs_frequencies_have_the_consistent_geometric_stiffness() {
+    let mut p = lab(true);
+    p.tilt.gravity = 9.81;
+    p.tilt.rod_mass = 0.0;
+    let m = TiltingDisc::new(p).unwrap();
+    let lin = linearize(&m, [0.0; 6], [0.0; 6]);
+    let model = roots(|w| forward_determinant(&lin, w), 2000.0);
+    let l = p.tilt.rod_length;
+    let ei = p.k_r * l.powi(3) / 3.0;
+    let t = p.m * 9.81;
+    let k11 = 12.0 * ei / l.powi(3) + 36.0 * t / (30.0 * l);
+    let k12 = -6.0 * ei / (l * l) - 3.0 * t / 30.0;
+    let k22 = 4.0 * ei / l + 4.0 * l * t / 30.0;
+    let s = k11 * p.i3 + k22 * p.m;
+    let d = (s * s - 4.0 * p.m * p.i3 * (k11 * k22 - k12 * k12)).sqrt();
+    let w1 = ((s - d) / (2.0 * p.m * p.i3)).sqrt();
+    let w2 = ((s + d) / (2.0 * p.m * p.i3)).sqrt();
+    eprintln!("hanging disc: model {model:?}, closed form {w1}, {w2}");
+    assert_eq!(model.len(), 4);
+    for (got, want) in [
+        (model[2], w1),
+        (model[3], w2),
+        (-model[1], w1),
+        (-model[0], w2),
+    ] {
+        assert!((got / want - 1.0).abs() < 1e-6, "{got} vs {want}");
+    }
+    // Gravity stiffens the lateral mode: above the no-gravity 5.79 rad/s.
+    assert!(w1 > 6.0, "{w1}");
+}
+
 /// The exact beam-column: a cantilever tensioned by the hanging weight `T`
 /// (dead, vertical), a moment `M` at its tip and no lateral force
 /// (`EI w'''' = T w''`, `w(0) = w'(0) = 0`, `EI w''(L) = M`,
