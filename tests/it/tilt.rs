@@ -674,6 +674,50 @@ fn run(text: &str) -> Memory {
     m
 }
 
+/// The stick-slip law and its events on the tilted disc's edge contact: on
+/// `scenarios/rom-default.toml` (55.6 rpm, 28 g, rubber-aluminium) on
+/// `rom.tilt5` the disc rolls on the shell in backward whirl, the stuck
+/// contact point's slip velocity held at zero (to the integrator's 1e-8,
+/// the constraint's `V_rel' = J q'' + bias = 0` integrated over a stick
+/// phase), and the whirl near the rolling ratio `-d/(D - d)`.
+#[test]
+fn the_edge_contact_sticks_and_rolls() {
+    let text = include_str!("../../scenarios/rom-default.toml")
+        .replace("model = \"rom.liao3\"", "model = \"rom.tilt5\"")
+        .replace("duration = 60.0", "duration = 15.0")
+        .replace("transient = 10.0", "transient = 5.0");
+    let m = run(&text);
+    let stick: Vec<f64> = m
+        .samples
+        .iter()
+        .filter(|s| s.state == drillsim::model::contact::ContactState::Stick)
+        .map(|s| s.v_rel.abs())
+        .collect();
+    let worst = stick.iter().fold(0.0f64, |a, &b| a.max(b));
+    eprintln!(
+        "tilt5 rolling: {} stick samples of {}, max |V_rel| in stick {worst:e}",
+        stick.len(),
+        m.samples.len()
+    );
+    // It sticks (about 40 % of the first 15 s; 75 % over 60 s).
+    assert!(
+        stick.len() > m.samples.len() / 5,
+        "{} of {}",
+        stick.len(),
+        m.samples.len()
+    );
+    assert!(worst < 1e-6, "{worst}");
+    let late: Vec<_> = m.samples.iter().filter(|s| s.t > 5.0).collect();
+    let turns =
+        (late.last().unwrap().whirl - late[0].whirl) / (late.last().unwrap().theta - late[0].theta);
+    let rolling = -0.152 / (0.191 - 0.152);
+    eprintln!("whirl / drive {turns} (rolling {rolling})");
+    assert!(
+        turns < 0.0 && (turns / rolling - 1.0).abs() < 0.1,
+        "{turns}"
+    );
+}
+
 /// The conservative model (no friction, drive, damping) conserves its
 /// energy through impacts on the shell, to the integrator's tolerance: the
 /// spinning, unbalanced, bent and hanging disc thrown at the wall.
