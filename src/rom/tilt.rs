@@ -89,8 +89,8 @@ pub struct TiltingDisc {
     pub tangential: Plane,
 }
 
-/// The rates of the stator-frame deflection: `(d_r', d_t')` of a shell-frame
-/// vector `(x, y)` seen from a frame turned by `theta`.
+/// The components `(radial, tangential)` of a shell-frame vector `(x, y)` in
+/// the stator frame (turned by `theta`; `c, s` its cosine and sine).
 fn stator<D: Scalar>(x: D, y: D, c: D, s: D) -> (D, D) {
     (x * c + y * s, y * c - x * s)
 }
