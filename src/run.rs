@@ -18,6 +18,7 @@ use crate::rom::hybrid::RomSystem;
 use crate::rom::models::{Cartesian, Tilt5, TwoSection, TwoSectionVariant};
 use crate::rom::phase::Phase;
 use crate::rom::simulate::simulate;
+use crate::rom::tilt::TiltingDisc;
 use crate::rom::Lagrangian;
 use crate::scenario::rig::{ChainSource, ResolvedRig, RigRequest, RomBase};
 use crate::scenario::{self, ModelKind, Parsed, Scenario, ScenarioError};
@@ -98,7 +99,9 @@ fn read_urdf(parsed: &Parsed, u: &str) -> Result<(String, Chain), ScenarioError>
 
 /// The prepare step: reads the rig a parsed scenario names (a URDF, the
 /// built-in lab rig's chain; for a reduced-order model of a URDF, its
-/// parameters identified from the multibody model, a few seconds) and
+/// parameters identified from the multibody model, a few seconds; for the
+/// tilting-disc models, which carry gravity themselves, the chain's own
+/// parameters without gravity, [`crate::rig::chain::Chain::rom_params`]) and
 /// finishes the scenario's checks.
 pub fn prepare(parsed: Parsed) -> Result<Scenario, ScenarioError> {
     let rig = match parsed.rig() {
@@ -111,7 +114,11 @@ pub fn prepare(parsed: Parsed) -> Result<Scenario, ScenarioError> {
             ..
         } => {
             let (_, chain) = read_urdf(&parsed, u)?;
-            ResolvedRig::Params(crate::reduce::identify(&chain).params)
+            if matches!(parsed.model(), ModelKind::Tilt6 | ModelKind::Tilt5) {
+                ResolvedRig::Params(chain.rom_params())
+            } else {
+                ResolvedRig::Params(crate::reduce::identify(&chain).params)
+            }
         }
         RigRequest::Multibody {
             chain: ChainSource::Urdf(u),
@@ -216,6 +223,11 @@ pub fn run_into(sc: &Scenario, sink: &mut dyn Sink) -> std::io::Result<RunReport
         )?,
         ModelKind::Liao5 => go(&system(sc, Tilt5 { p }), sc, sink)?,
         ModelKind::Exact4 | ModelKind::Exact3 => go(&system(sc, Cartesian { p }), sc, sink)?,
+        ModelKind::Tilt6 | ModelKind::Tilt5 => {
+            let model = TiltingDisc::new(p)
+                .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidInput, e))?;
+            go(&system(sc, model), sc, sink)?
+        }
         ModelKind::Rapier => {
             let setup = sc.rig.as_ref().expect("a rapier scenario carries its rig");
             let settings = crate::multibody::RapierSettings {
