@@ -11,6 +11,8 @@
 //!   multipliers, stability;
 //! - [`margin`]: the distance of a steady state from grazing, lift-off and
 //!   stick onset;
+//! - [`corrector`]: the pseudo-arclength corrector (Newton, chord), the
+//!   tangent, the settings and points of a branch;
 //! - [`branch`]: pseudo-arclength continuation with step control;
 //! - [`special`]: detection and location of folds, period doublings,
 //!   Neimark-Sacker and Hopf points, branch points, tangencies and changes
@@ -23,6 +25,7 @@
 
 pub mod benchmarks;
 pub mod branch;
+pub mod corrector;
 pub mod flow;
 pub mod margin;
 pub mod orbit;

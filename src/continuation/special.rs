@@ -13,7 +13,7 @@
 //! | `GR` | tangency of a guard: grazing, lift-off, stick or slip onset | the [`super::margin`] |
 //! | `SC` | the orbit's event sequence (or an equilibrium's mode) changes | sequence equal to the first point's |
 
-use super::branch::{correct_arclength, point_vector, tangent, Point, Settings};
+use super::corrector::{correct_arclength, point_vector, tangent, Point, Settings};
 use super::margin::margin;
 use super::orbit::{is_stable, nontrivial_index, Family, Kind};
 use super::system::Hybrid;

@@ -167,3 +167,97 @@ fn the_off_wall_branch_is_where_the_scenarios_own_runs_end() {
         );
     }
 }
+
+/// The rolling backward whirl (`scenarios/continue-exact3-backward-whirl.toml`,
+/// the run at 150 rpm ends on it), continued down in speed: on every
+/// sticking point the mean whirl rate is the rolling one, `-R / rho` of the
+/// spin (kinematics, independent of the dynamics), and brute force agrees
+/// with the multipliers: runs started on the orbit, kicked, return to it
+/// where the branch says it is stable.
+#[test]
+fn the_rolling_branch_rolls_and_attracts_where_its_multipliers_say() {
+    let sc = shipped("continue-exact3-backward-whirl.toml");
+    let radius = sc.params.rotor_radius();
+    let study = go(sc.clone(), 40.0, 400);
+    let rolling: Vec<_> = study
+        .rows
+        .iter()
+        .filter(|r| r.stats.stick_fraction == 1.0)
+        .collect();
+    assert!(
+        rolling.len() > study.rows.len() / 2,
+        "{} of {} points stick throughout",
+        rolling.len(),
+        study.rows.len()
+    );
+    for r in &rolling {
+        let want = -radius / r.stats.rho_mean;
+        // rho varies along the orbit by a few micrometres in 19.6 mm: the
+        // mean of 1/rho and 1/(mean rho) differ by less than 1e-6.
+        assert!(
+            (r.stats.whirl_ratio - want).abs() < 1e-4 * want.abs(),
+            "{} rpm: whirl ratio {} vs rolling {want}",
+            r.param,
+            r.stats.whirl_ratio
+        );
+        assert_eq!(r.label, "backward-whirl");
+    }
+    // Brute force at three speeds along the branch: a run-down from the
+    // 150 rpm start in steps, each run started where the last ended (as a
+    // sweep's chain does), ends on the branch (rho_max and the whirl ratio
+    // over its last quarter within 1 %).
+    let targets = [130.0, 90.0, 50.0];
+    let mut state = sc.initial;
+    for rpm in targets {
+        let row = study
+            .rows
+            .iter()
+            .min_by(|a, b| {
+                (a.param - rpm)
+                    .abs()
+                    .partial_cmp(&(b.param - rpm).abs())
+                    .unwrap()
+            })
+            .unwrap();
+        let text = sc
+            .text
+            .replace("speed_rpm = 150.0", &format!("speed_rpm = {:?}", row.param));
+        let run = load_text(&text, "<run-down>", "run-down")
+            .unwrap()
+            .starting_from(state);
+        let mut mem = drillsim::record::Memory::default();
+        drillsim::run::run_into(&run, &mut mem).unwrap();
+        let tail = &mem.samples[mem.samples.len() * 3 / 4..];
+        let rho_max = tail.iter().map(|s| s.rho).fold(0.0, f64::max);
+        let turns = |s: &drillsim::record::Sample| s.whirl;
+        let whirl = (turns(tail.last().unwrap()) - turns(&tail[0]))
+            / (tail.last().unwrap().t - tail[0].t)
+            / (row.param * std::f64::consts::TAU / 60.0);
+        assert!(row.stable, "{} rpm: the branch is unstable", row.param);
+        assert!(
+            (rho_max - row.stats.rho_max).abs() < 0.01 * row.stats.rho_max,
+            "{} rpm: the run's rho_max {rho_max} vs the branch's {}",
+            row.param,
+            row.stats.rho_max
+        );
+        assert!(
+            (whirl - row.stats.whirl_ratio).abs() < 0.01 * row.stats.whirl_ratio.abs(),
+            "{} rpm: the run's whirl ratio {whirl} vs the branch's {}",
+            row.param,
+            row.stats.whirl_ratio
+        );
+        let last = mem.samples.last().unwrap();
+        state = drillsim::rom::PolarState {
+            rho: last.rho,
+            theta: last.theta,
+            phi: last.phi,
+            alpha: last.alpha,
+            psi: last.psi,
+            rho_dot: last.rho_dot,
+            theta_dot: last.theta_dot,
+            phi_dot: last.phi_dot,
+            alpha_dot: last.alpha_dot,
+            psi_dot: last.psi_dot,
+        };
+    }
+}

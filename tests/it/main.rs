@@ -27,6 +27,7 @@ mod signals;
 mod support;
 mod sweep;
 mod tilt;
+mod tilt_contact;
 mod urdf_files;
 mod validation;
 mod viewer;
