@@ -544,14 +544,14 @@ pub fn continuation(
     })?;
     stop_on_signals(crate::interrupt::Stop::Immediate)?;
     let mode = crate::progress::Mode::detect(quiet);
-    let bar = crate::progress::Progress::new(mode, "continue", 1.0, "of the range");
+    let bar = crate::progress::Progress::new(mode, "continue", 100.0, "% of the range");
     let mut last = String::new();
     let study = bifurcation::continue_scenario(&req, &mut |done, what| {
         if what != last {
             bar.note(what);
             last = what.to_string();
         }
-        bar.set(done);
+        bar.set(100.0 * done);
     })
     .map_err(failed)?;
     bar.finish();

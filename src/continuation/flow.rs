@@ -32,7 +32,7 @@ impl Default for FlowSettings {
             rtol: 1e-10,
             atol: 1e-12,
             h_max: f64::INFINITY,
-            max_events: 10_000,
+            max_events: 1_000,
         }
     }
 }

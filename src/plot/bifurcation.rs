@@ -80,13 +80,17 @@ pub fn draw(dir: &Path, plan: &BifurcationPlan) -> std::io::Result<()> {
         .flat_map(|p| p.points.iter().map(|q| q.0))
         .chain(plan.dots.iter().map(|d| d.0));
     let (x0, x1) = range(all_x);
-    let y1 = plan
-        .pieces
-        .iter()
-        .flat_map(|p| p.points.iter().map(|q| q.1))
-        .chain(plan.dots.iter().map(|d| d.1))
-        .fold(1.1 * plan.clearance, f64::max)
-        * 1.05;
+    // The y range: the branches, the dots and the clearance, padded (a
+    // branch on the wall varies by micrometres in 19.5 mm: the range is
+    // the data's, not from zero).
+    let (y0, y1) = range(
+        plan.pieces
+            .iter()
+            .flat_map(|p| p.points.iter().map(|q| q.1))
+            .chain(plan.dots.iter().map(|d| d.1))
+            .chain(std::iter::once(plan.clearance)),
+    );
+    let (y0, y1) = (y0 - 0.05 * (y1 - y0), y1 + 0.05 * (y1 - y0));
     let mut labels: Vec<String> = Vec::new();
     for p in &plan.pieces {
         if !labels.contains(&p.label) {
@@ -112,7 +116,7 @@ pub fn draw(dir: &Path, plan: &BifurcationPlan) -> std::io::Result<()> {
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(56)
-            .build_cartesian_2d(x0..x1, 0.0..y1)
+            .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(io_err)?;
         ch.configure_mesh()
             .x_desc(plan.x_label.as_str())
@@ -154,7 +158,7 @@ pub fn draw(dir: &Path, plan: &BifurcationPlan) -> std::io::Result<()> {
             .map_err(io_err)?;
             ch.draw_series(std::iter::once(Text::new(
                 label.clone(),
-                (*x, *y + 0.02 * y1),
+                (*x, *y + 0.02 * (y1 - y0)),
                 (crate::plot::FAMILY, 14),
             )))
             .map_err(io_err)?;
