@@ -151,7 +151,14 @@ pub fn plan(req: &Request, study: &Study) -> BifurcationPlan {
             .rows
             .iter()
             .filter(|r| r.branch == b)
-            .map(|r| (r.param, 1e3 * r.stats.rho_max, r.stable, r.label.to_string()))
+            .map(|r| {
+                (
+                    r.param,
+                    1e3 * r.stats.rho_max,
+                    r.stable,
+                    r.label.to_string(),
+                )
+            })
             .collect();
         all.extend(pieces(&pts));
     }

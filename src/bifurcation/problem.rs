@@ -241,7 +241,11 @@ fn study<L: Lagrangian<N> + Copy, const N: usize>(
     let fam = RomFamily {
         make,
         kind: sd.kind,
-        scale: if key == SPEED_KEY { 10.0 } else { p0.abs().max(1e-3) },
+        scale: if key == SPEED_KEY {
+            10.0
+        } else {
+            p0.abs().max(1e-3)
+        },
     };
     let mut u0 = sd.x.clone();
     if sd.kind == Kind::Autonomous {
@@ -294,7 +298,11 @@ fn max_multiplier(st: &crate::continuation::orbit::Steady<Mode>, kind: Kind) -> 
         .fold(0.0, f64::max)
 }
 
-fn rows_of<F: crate::continuation::orbit::Family<System = Rotating<L, N>>, L: Lagrangian<N>, const N: usize>(
+fn rows_of<
+    F: crate::continuation::orbit::Family<System = Rotating<L, N>>,
+    L: Lagrangian<N>,
+    const N: usize,
+>(
     fam: &F,
     branch: usize,
     points: &[Point<Mode>],
@@ -328,7 +336,11 @@ fn rows_of<F: crate::continuation::orbit::Family<System = Rotating<L, N>>, L: La
         .collect()
 }
 
-fn special_rows<F: crate::continuation::orbit::Family<System = Rotating<L, N>>, L: Lagrangian<N>, const N: usize>(
+fn special_rows<
+    F: crate::continuation::orbit::Family<System = Rotating<L, N>>,
+    L: Lagrangian<N>,
+    const N: usize,
+>(
     fam: &F,
     branch: usize,
     b: &crate::continuation::branch::Branch<Mode>,

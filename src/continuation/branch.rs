@@ -22,6 +22,7 @@ pub struct Branch<M> {
 }
 
 /// Continues the branch through `start` (a corrected steady state).
+#[allow(clippy::type_complexity)]
 pub fn continue_branch<F: Family>(
     fam: &F,
     start: &Steady<<F::System as Hybrid>::Mode>,

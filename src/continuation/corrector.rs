@@ -3,10 +3,10 @@
 //! the branch's tangent, and the settings and points the continuation and
 //! the location of special points share.
 
+use super::margin::Margin;
 use super::orbit::{
     linearise, residual, steady_of, unknowns, Family, Kind, NewtonSettings, Steady,
 };
-use super::margin::Margin;
 use super::system::Hybrid;
 use nalgebra::{DMatrix, DVector};
 
@@ -234,4 +234,3 @@ pub(crate) fn point_vector<M>(st: &Steady<M>, kind: Kind) -> Vec<f64> {
     w.push(st.p);
     w
 }
-

@@ -82,6 +82,8 @@ pub fn margin<H: Hybrid>(
             series.push(g.clone());
         }
         let n_guards = series.first().map_or(0, |v| v.len());
+        // Guard i at three consecutive samples: indices read clearer here.
+        #[allow(clippy::needless_range_loop)]
         for i in 0..n_guards {
             for k in 1..seg.len().saturating_sub(1) {
                 let (a, b, c) = (series[k - 1][i], series[k][i], series[k + 1][i]);

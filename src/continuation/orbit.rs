@@ -239,7 +239,7 @@ pub(crate) fn residual<F: Family>(
     let kind = fam.kind(p);
     let x = &u[..n];
     match kind {
-        Kind::Equilibrium => Ok(field_at(&sys, x).1.into()),
+        Kind::Equilibrium => Ok(field_at(&sys, x).1),
         Kind::Forced(_) | Kind::Autonomous => {
             let period = match kind {
                 Kind::Forced(t) => t,

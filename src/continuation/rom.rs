@@ -167,7 +167,9 @@ impl<L: Lagrangian<N>, const N: usize> Hybrid for Rotating<L, N> {
 
     fn field(&self, mode: Mode, _t: f64, z: &[f64], dz: &mut [f64]) {
         let y = self.phase(z);
-        let e = self.sys.evaluate_with(0.0, &y, mode, STICK_DECAY * self.omega.abs());
+        let e = self
+            .sys
+            .evaluate_with(0.0, &y, mode, STICK_DECAY * self.omega.abs());
         let m = N - 1;
         let xi = self.generator(z);
         for (k, i) in self.kept().enumerate() {

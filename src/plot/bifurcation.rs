@@ -103,7 +103,10 @@ pub fn draw(dir: &Path, plan: &BifurcationPlan) -> std::io::Result<()> {
         .collect();
     entries.push(Entry::new("solid: stable, dashed: unstable", WHITE));
     if !plan.dots.is_empty() {
-        entries.push(Entry::new("grey dots: the sweep's runs", RGBColor(170, 170, 170)));
+        entries.push(Entry::new(
+            "grey dots: the sweep's runs",
+            RGBColor(170, 170, 170),
+        ));
     }
     {
         let (w, h) = (1100u32, 700u32);
@@ -125,8 +128,12 @@ pub fn draw(dir: &Path, plan: &BifurcationPlan) -> std::io::Result<()> {
             .draw()
             .map_err(io_err)?;
         let grey = RGBColor(170, 170, 170);
-        ch.draw_series(plan.dots.iter().map(|&(x, y)| Circle::new((x, y), 2, grey.filled())))
-            .map_err(io_err)?;
+        ch.draw_series(
+            plan.dots
+                .iter()
+                .map(|&(x, y)| Circle::new((x, y), 2, grey.filled())),
+        )
+        .map_err(io_err)?;
         ch.draw_series(DashedLineSeries::new(
             vec![(x0, plan.clearance), (x1, plan.clearance)],
             6,

@@ -119,7 +119,9 @@ pub fn scenario_with(base: &Scenario, key: &str, value: f64) -> Result<Scenario,
             file: base.source.clone(),
             key: key.into(),
             value: String::new(),
-            rule: "a parameter key is a dotted TABLE.KEY (e.g. drive.speed_rpm, rig.m_b, contact.mu)".into(),
+            rule:
+                "a parameter key is a dotted TABLE.KEY (e.g. drive.speed_rpm, rig.m_b, contact.mu)"
+                    .into(),
             line: None,
         });
     }

@@ -214,7 +214,7 @@ fn impact_oscillator_period_one_orbits_and_their_multipliers_match_the_closed_fo
             &mut quiet,
         )
         .unwrap();
-        if seed.events.len() != 0 {
+        if !seed.events.is_empty() {
             // The closed form's orbit crosses the stop between impacts: not admissible.
             continue;
         }

@@ -247,11 +247,10 @@ fn calibration_spec_reader() {
         .replace("name = \"lab-rig\"", "name = \"../../x\"")
         .replace("key = \"rod.rho0\"", "key = \"support.bending_stiffness\"");
     assert_ne!(hostile, shipped);
-    for h in [&hostile] {
-        assert!(
-            drillsim::calibrate::spec::Spec::from_text(h, std::path::Path::new("h.toml")).is_err()
-        );
-    }
+    assert!(
+        drillsim::calibrate::spec::Spec::from_text(&hostile, std::path::Path::new("h.toml"))
+            .is_err()
+    );
     let seeds = vec![shipped, hostile];
     fuzz(
         "calibration_spec",
