@@ -316,7 +316,10 @@ impl RigSim {
     }
 
     /// Updates the link poses and velocities of the rigid bodies from the
-    /// generalized coordinates.
+    /// generalized coordinates and velocities (Rapier's forward kinematics
+    /// writes the poses only: without the velocities a state set between
+    /// steps showed the old ones to [`RigSim::sample`], to the stationary
+    /// damping and to the hook's slip speed in the next step).
     pub(super) fn sync(&mut self) {
         let (mb, _) = self
             .world
@@ -325,6 +328,7 @@ impl RigSim {
             .expect("drive");
         mb.forward_kinematics(&self.world.bodies, true);
         mb.update_rigid_bodies(&mut self.world.bodies, true);
+        mb.update_velocities(&mut self.world.bodies);
     }
 
     /// Bends every rod joint about x and y so that the rotor's centre moves
@@ -521,8 +525,10 @@ impl RigSim {
             for m in pair.solver_manifolds() {
                 for sc in &m.data.solver_contacts {
                     let d = &m.points[sc.contact_indices()[0] as usize].data;
-                    // The impulse acts on body 1 along -normal.
-                    let sign = if shell_is_1 { 1.0 } else { -1.0 };
+                    // The friction impulse acts on body 1 along the
+                    // tangent (the solver applies +t to body 1, -t to
+                    // body 2): on the rotor it is that with the rotor's sign.
+                    let sign = if shell_is_1 { -1.0 } else { 1.0 };
                     f.normal += d.impulse / dt;
                     last_normal += d.warmstart_impulse / h;
                     f.friction += d.warmstart_tangent_world * (sign / h);
