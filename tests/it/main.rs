@@ -6,6 +6,7 @@
 
 mod calibrate;
 mod cli;
+mod contact_closed_forms;
 mod cross_validation;
 mod derivation;
 mod exact3_grid;
