@@ -123,14 +123,16 @@ def impact(pre, e, mu, dt, gap0=1e-4):
 
 
 def impact_errors(pre, post, e, mu):
+    """As the Rust test's: P_n relative; P_t and the spin change relative to
+    their sliding scales mu P_n and mu P_n R / I_p; the rebound angle in deg."""
     p_n, p_t, want = routh(pre, e, mu)
-    rel = lambda a, b: a / b - 1 if b != 0 else a
     angle = lambda x: math.degrees(math.atan(x["v_t"] / -x["v_n"]))
+    scale = mu * p_n
     return [
-        rel(M * (pre["v_n"] - post["v_n"]), p_n),
-        rel(M * (post["v_t"] - pre["v_t"]), p_t),
+        M * (pre["v_n"] - post["v_n"]) / p_n - 1,
+        (M * (post["v_t"] - pre["v_t"]) - p_t) / scale,
         angle(post) - angle(want),
-        rel(post["spin"] - pre["spin"], want["spin"] - pre["spin"]),
+        ((post["spin"] - pre["spin"]) - (want["spin"] - pre["spin"])) / (scale * R / I_P),
     ]
 
 
