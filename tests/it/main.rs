@@ -7,6 +7,7 @@
 mod bifurcation;
 mod calibrate;
 mod cli;
+mod contact_closed_forms;
 mod continuation;
 mod cross_validation;
 mod derivation;
