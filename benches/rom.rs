@@ -12,4 +12,6 @@ fn main() {
             r.evaluations
         );
     }
+    let c = drillsim::bench::continuation::continuation_suite(3, 200);
+    print!("{}", drillsim::bench::continuation::line(&c));
 }

@@ -419,6 +419,8 @@ pub fn bench(
             "{}",
             bench::rom_table(&bench::rom_suite_reporting(reps.max(1), mode))
         );
+        let c = bench::continuation::continuation_suite(reps.clamp(1, 3), 200);
+        print!("{}", bench::continuation::line(&c));
     }
     Ok(())
 }

@@ -1,6 +1,8 @@
 //! Benchmarks of the engines (`drillsim bench`, `cargo bench`): wall-clock
-//! medians of repeated runs with the record discarded, so only the engine is timed.
+//! medians of repeated runs with the record discarded, so only the engine is timed;
+//! [`continuation`]: the cost of a branch per point.
 
+pub mod continuation;
 pub mod mujoco;
 pub mod rapier;
 

@@ -316,7 +316,7 @@ fn probes() -> Vec<Probe> {
         probe("rotor larger than shell", &[("s.toml", &g.replace("m = 0.708", "rotor_diameter = 0.5"))], &run("s.toml"), 2, &["rig.rotor_diameter", "smaller"]).old(),
         probe("unknown recording mode", &[("s.toml", format!("{g}[output]\nrerun = \"tape\"\n").as_str())], &run("s.toml"), 2, &["output.rerun", "tape"]).old(),
         probe("missing scenario file", &[], &run("nope.toml"), 2, &["nope.toml", "cannot read"]).old(),
-        probe("scenario is a folder", &[], "check @.", 2, &["cannot read"]).old(),
+        probe("scenario is a folder", &[], "check @.", 2, &["a folder, not a file"]).old(),
         probe("--frame-rate 0", &[("s.toml", g)], &format!("{} --frame-rate 0", run("s.toml")), 2, &["--frame-rate"]).old(),
         probe("--pair unknown (reduce)", &[], "reduce @rig.urdf --pair rubber-cheese --out @o/r.toml", 2, &["rubber-cheese", "unknown friction pair"]).old().file("rig.urdf", urdf.clone()),
         // Sweep grammar.

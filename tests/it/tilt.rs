@@ -19,7 +19,7 @@ use rapier3d_f64::prelude::Vector;
 
 /// The lab rig's lumped parameters (beam theory: `K_r = 3 EI / L^3` on its
 /// rigid clamp), optionally without imbalance, bend and gravity.
-fn lab(plain: bool) -> RomParams {
+pub(crate) fn lab(plain: bool) -> RomParams {
     let mut p = Rig::lab().rom_params();
     if plain {
         p.m_b = 0.0;

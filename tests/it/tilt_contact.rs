@@ -7,24 +7,15 @@
 //! stick and rolling, and energy conservation through impacts
 //! (`tests/it/tilt.rs` has the dynamics and statics).
 
-use drillsim::model::params::{RomParams, TABLE_3_3};
+use drillsim::model::params::TABLE_3_3;
 use drillsim::record::{Memory, Outcome};
 use drillsim::rig::Rig;
 use drillsim::rom::rim::farthest_rim_point;
 use drillsim::rom::tilt::TiltingDisc;
 use drillsim::rom::Lagrangian;
 
-/// The lab rig's lumped parameters (beam theory: `K_r = 3 EI / L^3` on its
-/// rigid clamp), optionally without imbalance, bend and gravity.
-fn lab(plain: bool) -> RomParams {
-    let mut p = Rig::lab().rom_params();
-    if plain {
-        p.m_b = 0.0;
-        p.rho0 = 0.0;
-        p.tilt.gravity = 0.0;
-    }
-    p
-}
+/// The lab rig's lumped parameters (`tests/it/tilt.rs`).
+use crate::tilt::lab;
 
 /// Issue #28: the rim's edge contact point against the geometry of a
 /// tilted disc in a cylinder, over 200 random discs (centre up to 25 mm off

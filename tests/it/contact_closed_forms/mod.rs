@@ -257,6 +257,8 @@ fn rom_params(shell_radius: f64, rotor: Rotor) -> RomParams {
         c_r: 0.0,
         c_t: 0.0,
         c_tor: rotor.c_tor,
+        // Read by the tilting models only.
+        tilt: Default::default(),
     }
 }
 
