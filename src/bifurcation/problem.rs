@@ -149,7 +149,7 @@ pub fn check(req: &Request) -> Result<(), String> {
 
 fn unsupported(sc: &Scenario) -> String {
     format!(
-        "{}: model {} is not speed driven: continuation follows the steady states of rom.exact3 or rom.liao3 in the frame turning with a constant-speed drive",
+        "{}: model {}: continuation follows the steady states of rom.exact3 or rom.liao3 under a speed drive, in the frame turning with it (the rig and the torque-driven models are not supported yet); use one of those models",
         sc.source,
         sc.model.name()
     )

@@ -186,7 +186,7 @@ pub enum Command {
     /// onsets); writes branches.csv, points.csv, continuation.json and
     /// bifurcation.png.
     ///
-    /// Example: drillsim continue scenarios/figs-4.6-4.8.toml --to 300
+    /// Example: drillsim continue scenarios/continue-exact3-backward-whirl.toml --to 40
     Continue {
         /// Scenario file (TOML) of rom.exact3 or rom.liao3 with a speed drive.
         scenario: PathBuf,
