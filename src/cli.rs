@@ -497,6 +497,7 @@ pub fn calibrate(
 
 /// `drillsim continue`: the branch of steady states through the end state
 /// of a ROM scenario's run, continued in `param` up to `to`.
+#[allow(clippy::too_many_arguments)]
 pub fn continuation(
     scenario: &Path,
     param: &str,
@@ -504,6 +505,7 @@ pub fn continuation(
     out: Option<PathBuf>,
     max_points: usize,
     ds_max: f64,
+    sweep_dir: Option<&Path>,
     quiet: bool,
 ) -> Result<(), Failure> {
     use crate::bifurcation::{self, outputs};
@@ -539,6 +541,10 @@ pub fn continuation(
         settings,
     };
     bifurcation::problem::check(&req).map_err(refused)?;
+    let dots = match sweep_dir {
+        Some(d) => outputs::sweep_dots(d, param).map_err(refused)?,
+        None => Vec::new(),
+    };
     let _lock = outputs::take_folder(&dir).map_err(|e| match e {
         outputs::TakeError::Target(e) => refused(e),
         outputs::TakeError::Io(e) => io_failed(e),
@@ -557,7 +563,7 @@ pub fn continuation(
     })
     .map_err(failed)?;
     bar.finish();
-    outputs::write(&dir, &req, &study).map_err(io_failed)?;
+    outputs::write(&dir, &req, &study, dots).map_err(io_failed)?;
     print!("{}", bifurcation::summary(&study, &dir));
     Ok(())
 }

@@ -11,7 +11,8 @@
 //!   changes), each with what happens there;
 //! - `continuation.json`: what was asked (the scenario, its hash, the key,
 //!   the range, the settings) and how each branch ended;
-//! - `bifurcation.png`: the diagram ([`crate::plot::bifurcation`]).
+//! - `bifurcation.png`: the diagram ([`crate::plot::bifurcation`]), with a
+//!   sweep's runs as grey dots behind when `--sweep DIR` names one.
 
 use super::problem::{Request, Study};
 use crate::plot::bifurcation::{draw, pieces, BifurcationPlan};
@@ -142,6 +143,61 @@ pub fn manifest(req: &Request, study: &Study) -> serde_json::Value {
     })
 }
 
+/// Splits one CSV line into fields (double-quoted fields may hold commas
+/// and doubled quotes, as [`csv_field`] writes them).
+fn csv_fields(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut field = String::new();
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                field.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => out.push(std::mem::take(&mut field)),
+            _ => field.push(c),
+        }
+    }
+    out.push(field);
+    out
+}
+
+/// The dots of a sweep folder's `runs.csv` behind the branches: each
+/// completed run's `(key, rho_max [mm])`. The sweep must have the key as a
+/// column (a sweep over it).
+pub fn sweep_dots(dir: &Path, key: &str) -> Result<Vec<(f64, f64)>, String> {
+    let path = dir.join("runs.csv");
+    let text = crate::fsio::read_bounded(&path, "a sweep's runs.csv")
+        .map_err(|e| format!("--sweep {}: {e}", path.display()))?;
+    let mut lines = text.lines();
+    let header = csv_fields(lines.next().unwrap_or(""));
+    let col = |name: &str| {
+        header.iter().position(|h| h == name).ok_or_else(|| {
+            format!(
+                "--sweep {}: no column `{name}` (columns: {}); give a sweep over {key}",
+                path.display(),
+                header.join(", ")
+            )
+        })
+    };
+    let (ik, ir, is) = (col(key)?, col("rho_max")?, col("status")?);
+    let mut dots = Vec::new();
+    for line in lines.filter(|l| !l.is_empty()) {
+        let f = csv_fields(line);
+        let get = |i: usize| f.get(i).map(String::as_str).unwrap_or("");
+        if get(is) != "completed" {
+            continue;
+        }
+        if let (Ok(x), Ok(r)) = (get(ik).parse::<f64>(), get(ir).parse::<f64>()) {
+            dots.push((x, 1e3 * r));
+        }
+    }
+    Ok(dots)
+}
+
 /// The figure's plan: `rho_max` in mm against the parameter.
 pub fn plan(req: &Request, study: &Study) -> BifurcationPlan {
     let branches: std::collections::BTreeSet<usize> = study.rows.iter().map(|r| r.branch).collect();
@@ -182,11 +238,23 @@ pub fn plan(req: &Request, study: &Study) -> BifurcationPlan {
     }
 }
 
-/// Writes the four files into `dir` (which [`take_folder`] prepared).
-pub fn write(dir: &Path, req: &Request, study: &Study) -> std::io::Result<()> {
+/// Writes the four files into `dir` (which [`take_folder`] prepared), the
+/// sweep's `dots` (from [`sweep_dots`]) behind the branches.
+pub fn write(
+    dir: &Path,
+    req: &Request,
+    study: &Study,
+    dots: Vec<(f64, f64)>,
+) -> std::io::Result<()> {
     write_atomic(&dir.join("branches.csv"), branches_csv(study).as_bytes())?;
     write_atomic(&dir.join("points.csv"), points_csv(study).as_bytes())?;
     let json = serde_json::to_vec_pretty(&manifest(req, study)).map_err(std::io::Error::other)?;
     write_atomic(&dir.join("continuation.json"), &json)?;
-    draw(dir, &plan(req, study))
+    draw(
+        dir,
+        &BifurcationPlan {
+            dots,
+            ..plan(req, study)
+        },
+    )
 }

@@ -1,8 +1,8 @@
 //! `bifurcation.png`: a continuation's branches, the largest rho over the
 //! orbit against the parameter, stable solid and unstable dashed, coloured
 //! by the phase label, the special points marked and named (`GR1`, `FP1`,
-//! ...), the clearance dashed, and a sweep's once-per-revolution dots
-//! behind (grey) when given.
+//! ...), the clearance dashed, and, when given, a sweep's runs as grey
+//! rings (each run's largest rho).
 
 use crate::plot::legend::{self, Entry};
 use crate::plot::{init_font, io_err, label_colour, paths};
@@ -31,7 +31,7 @@ pub struct BifurcationPlan {
     pub pieces: Vec<Piece>,
     /// Special points: `(parameter, rho_max [mm], label)`.
     pub special: Vec<(f64, f64, String)>,
-    /// A sweep's dots behind: `(parameter, rho [mm])`.
+    /// A sweep's runs: `(parameter, rho_max [mm])`.
     pub dots: Vec<(f64, f64)>,
     /// The clearance \[mm\].
     pub clearance: f64,
@@ -104,8 +104,8 @@ pub fn draw(dir: &Path, plan: &BifurcationPlan) -> std::io::Result<()> {
     entries.push(Entry::new("solid: stable, dashed: unstable", WHITE));
     if !plan.dots.is_empty() {
         entries.push(Entry::new(
-            "grey dots: the sweep's runs",
-            RGBColor(170, 170, 170),
+            "grey rings: the sweep's runs (rho max of each)",
+            RGBColor(110, 110, 110),
         ));
     }
     {
@@ -127,13 +127,6 @@ pub fn draw(dir: &Path, plan: &BifurcationPlan) -> std::io::Result<()> {
             .label_style((crate::plot::FAMILY, 13))
             .draw()
             .map_err(io_err)?;
-        let grey = RGBColor(170, 170, 170);
-        ch.draw_series(
-            plan.dots
-                .iter()
-                .map(|&(x, y)| Circle::new((x, y), 2, grey.filled())),
-        )
-        .map_err(io_err)?;
         ch.draw_series(DashedLineSeries::new(
             vec![(x0, plan.clearance), (x1, plan.clearance)],
             6,
@@ -156,6 +149,15 @@ pub fn draw(dir: &Path, plan: &BifurcationPlan) -> std::io::Result<()> {
                 .map_err(io_err)?;
             }
         }
+        // The sweep's runs over the branches, as open circles: a run that
+        // ends on a branch shows as a ring on its line.
+        let grey = RGBColor(110, 110, 110);
+        ch.draw_series(
+            plan.dots
+                .iter()
+                .map(|&(x, y)| Circle::new((x, y), 5, grey.stroke_width(2))),
+        )
+        .map_err(io_err)?;
         for (x, y, label) in &plan.special {
             ch.draw_series(std::iter::once(TriangleMarker::new(
                 (*x, *y),

@@ -261,3 +261,48 @@ fn the_rolling_branch_rolls_and_attracts_where_its_multipliers_say() {
         };
     }
 }
+
+/// Brute force over a sweep: every run of
+/// `scenarios/sweep-continue-exact3-backward-whirl.toml` (40-150 rpm, each
+/// from the same start near the shell) ends on the stable rolling branch
+/// continued from 150 rpm: its rho_max within 1 % of the branch's (linear
+/// interpolation between the two nearest points) and its whirl ratio within
+/// 1 %; so every stable state the continuation found there is reached by a
+/// member, and no member is elsewhere.
+#[test]
+fn every_run_of_the_sweep_ends_on_the_stable_rolling_branch() {
+    use drillsim::sweep::grid;
+    let study = go(shipped("continue-exact3-backward-whirl.toml"), 40.0, 400);
+    let base = shipped("sweep-continue-exact3-backward-whirl.toml");
+    let g = grid::expand(&base).unwrap();
+    let results = drillsim::sweep::run_in_memory(&g);
+    assert_eq!(results.len(), 23);
+    let mut rows: Vec<_> = study.rows.iter().collect();
+    rows.sort_by(|a, b| a.param.total_cmp(&b.param));
+    let at = |rpm: f64, f: &dyn Fn(&drillsim::bifurcation::BranchRow) -> f64| {
+        let i = rows.partition_point(|r| r.param < rpm).clamp(1, rows.len() - 1);
+        let (a, b) = (rows[i - 1], rows[i]);
+        let s = (rpm - a.param) / (b.param - a.param);
+        assert!(a.stable && b.stable, "{rpm} rpm: the branch is unstable there");
+        f(a) + s * (f(b) - f(a))
+    };
+    for r in &results {
+        let rpm = match r.values[0] {
+            drillsim::scenario::AxisValue::Number(x) => x,
+            _ => unreachable!(),
+        };
+        let m = r.metrics.as_ref().expect("a completed run");
+        let rho = at(rpm, &|b| b.stats.rho_max);
+        let whirl = at(rpm, &|b| b.stats.whirl_ratio);
+        assert!(
+            (m.rho_max - rho).abs() < 0.01 * rho,
+            "{rpm} rpm: the run's rho_max {} vs the branch's {rho}",
+            m.rho_max
+        );
+        assert!(
+            (m.whirl_over_drive - whirl).abs() < 0.01 * whirl.abs(),
+            "{rpm} rpm: the run's whirl ratio {} vs the branch's {whirl}",
+            m.whirl_over_drive
+        );
+    }
+}

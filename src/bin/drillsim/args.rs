@@ -208,6 +208,10 @@ pub enum Command {
         /// for the speed, of its own start value otherwise).
         #[arg(long, value_name = "DS", default_value_t = 0.1)]
         ds_max: f64,
+        /// A sweep folder over the same key: its runs as grey dots behind
+        /// the branches (each run's rho_max).
+        #[arg(long, value_name = "DIR")]
+        sweep: Option<PathBuf>,
     },
     /// Calibrate a rig's free parameters on declared observations: every
     /// candidate of the spec's grid runs each observation's scenario;

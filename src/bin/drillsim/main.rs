@@ -86,6 +86,16 @@ fn try_main(args: Cli) -> Result<(), Failure> {
             out,
             max_points,
             ds_max,
-        } => cli::continuation(&scenario, &param, to, out, max_points, ds_max, q),
+            sweep,
+        } => cli::continuation(
+            &scenario,
+            &param,
+            to,
+            out,
+            max_points,
+            ds_max,
+            sweep.as_deref(),
+            q,
+        ),
     }
 }
