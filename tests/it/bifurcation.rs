@@ -280,10 +280,15 @@ fn every_run_of_the_sweep_ends_on_the_stable_rolling_branch() {
     let mut rows: Vec<_> = study.rows.iter().collect();
     rows.sort_by(|a, b| a.param.total_cmp(&b.param));
     let at = |rpm: f64, f: &dyn Fn(&drillsim::bifurcation::BranchRow) -> f64| {
-        let i = rows.partition_point(|r| r.param < rpm).clamp(1, rows.len() - 1);
+        let i = rows
+            .partition_point(|r| r.param < rpm)
+            .clamp(1, rows.len() - 1);
         let (a, b) = (rows[i - 1], rows[i]);
         let s = (rpm - a.param) / (b.param - a.param);
-        assert!(a.stable && b.stable, "{rpm} rpm: the branch is unstable there");
+        assert!(
+            a.stable && b.stable,
+            "{rpm} rpm: the branch is unstable there"
+        );
         f(a) + s * (f(b) - f(a))
     };
     for r in &results {
