@@ -508,47 +508,14 @@ impl<'a, H: Hybrid> Stepper<'a, H> {
     }
 
     /// The zero of guard `i` on `(ta, tb]` on the dense output (Illinois).
-    fn locate(
-        &mut self,
-        sys: &H,
-        mode: H::Mode,
-        i: usize,
-        (mut ta, mut ga): (f64, f64),
-        (mut tb, mut gb): (f64, f64),
-    ) -> f64 {
+    fn locate(&mut self, sys: &H, mode: H::Mode, i: usize, a: (f64, f64), b: (f64, f64)) -> f64 {
         let n = self.n;
         let mut g = Vec::new();
-        let mut side = 0i8;
-        for _ in 0..100 {
-            if (tb - ta).abs() <= 4.0 * f64::EPSILON * tb.abs().max(1.0) {
-                break;
-            }
-            let tm = (ta * gb - tb * ga) / (gb - ga);
-            let tm = if tm.is_finite() && tm > ta && tm < tb {
-                tm
-            } else {
-                0.5 * (ta + tb)
-            };
+        crate::rom::events::illinois(a, b, 100, |tm| {
             let ym = self.dense(tm);
             sys.guards(mode, tm, &ym[..n], &mut g);
-            let gm = g[i];
-            if gm > 0.0 {
-                ta = tm;
-                ga = gm;
-                if side == -1 {
-                    gb *= 0.5;
-                }
-                side = -1;
-            } else {
-                tb = tm;
-                gb = gm;
-                if side == 1 {
-                    ga *= 0.5;
-                }
-                side = 1;
-            }
-        }
-        tb
+            Some(g[i])
+        })
     }
 }
 

@@ -179,48 +179,64 @@ impl<L: Lagrangian<N>, const N: usize> Output<'_, L, N> {
     pub(crate) fn locate<I: Interpolation<f64, Phase<N>> + ?Sized>(
         &mut self,
         i: usize,
-        (mut ta, mut ga): (f64, f64),
-        (mut tb, mut gb): (f64, f64),
+        a: (f64, f64),
+        b: (f64, f64),
         interp: &mut I,
     ) -> f64 {
         let mode = self.mode.get();
-        let mut side = 0i8;
-        for _ in 0..80 {
-            if (tb - ta).abs() <= 4.0 * f64::EPSILON * tb.abs().max(1.0) {
-                break;
-            }
-            let tm = (ta * gb - tb * ga) / (gb - ga);
-            let tm = if tm.is_finite() && tm > ta && tm < tb {
-                tm
-            } else {
-                0.5 * (ta + tb)
-            };
-            let Ok(ym) = interp.interpolate(tm) else {
-                break;
-            };
+        illinois(a, b, 80, |tm| {
+            let ym = interp.interpolate(tm).ok()?;
             let (gs, evaluated) = self.sys.guards(tm, &ym, mode, None);
-            let gm = gs.value[i];
             if evaluated {
                 self.evals.set(self.evals.get() + 1);
             }
-            if gm > 0.0 {
-                ta = tm;
-                ga = gm;
-                if side == -1 {
-                    gb *= 0.5;
-                }
-                side = -1;
-            } else {
-                tb = tm;
-                gb = gm;
-                if side == 1 {
-                    ga *= 0.5;
-                }
-                side = 1;
-            }
-        }
-        tb
+            Some(gs.value[i])
+        })
     }
+}
+
+/// The zero of `g` on `(ta, tb]`, `g(ta) = ga > 0 >= gb = g(tb)`, by the
+/// Illinois variant of regula falsi (bisection where the secant leaves the
+/// bracket), in at most `max_iter` evaluations or until the bracket is a
+/// few ulps wide; stops early where `g` cannot be evaluated (`None`).
+/// Returns the bracket's right end, where the guard has crossed.
+pub(crate) fn illinois(
+    (mut ta, mut ga): (f64, f64),
+    (mut tb, mut gb): (f64, f64),
+    max_iter: usize,
+    mut g: impl FnMut(f64) -> Option<f64>,
+) -> f64 {
+    let mut side = 0i8;
+    for _ in 0..max_iter {
+        if (tb - ta).abs() <= 4.0 * f64::EPSILON * tb.abs().max(1.0) {
+            break;
+        }
+        let tm = (ta * gb - tb * ga) / (gb - ga);
+        let tm = if tm.is_finite() && tm > ta && tm < tb {
+            tm
+        } else {
+            0.5 * (ta + tb)
+        };
+        let Some(gm) = g(tm) else {
+            break;
+        };
+        if gm > 0.0 {
+            ta = tm;
+            ga = gm;
+            if side == -1 {
+                gb *= 0.5;
+            }
+            side = -1;
+        } else {
+            tb = tm;
+            gb = gm;
+            if side == 1 {
+                ga *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    tb
 }
 
 impl<L: Lagrangian<N>, const N: usize> Solout<f64, Phase<N>> for Output<'_, L, N> {
