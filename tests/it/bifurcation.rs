@@ -311,3 +311,29 @@ fn every_run_of_the_sweep_ends_on_the_stable_rolling_branch() {
         );
     }
 }
+
+/// The same off-wall branch on the dissertation's polar model `rom.liao3`
+/// (another set of coordinates, its own energies): the same grazing speed,
+/// the closed form's, to 1e-6.
+#[test]
+fn the_polar_model_grazes_where_the_closed_form_says_too() {
+    let sc = shipped("continue-exact3-centred.toml");
+    let text = sc
+        .text
+        .replace("model = \"rom.exact3\"", "model = \"rom.liao3\"");
+    assert_ne!(text, sc.text);
+    let polar = load_text(&text, "<liao3>", "continue-liao3-centred").unwrap();
+    let p = polar.params;
+    let study = go(polar, 30.0, 200);
+    let gr = study
+        .special
+        .iter()
+        .find(|s| s.kind == "GR")
+        .unwrap_or_else(|| panic!("no grazing found: {:?}", study.special));
+    let want = grazing_rpm(&p, 5.0, gr.param + 5.0);
+    assert!(
+        (gr.param - want).abs() < 1e-6 * want,
+        "grazing at {} rpm, closed form {want} rpm",
+        gr.param
+    );
+}
