@@ -506,6 +506,7 @@ pub fn continuation(
     max_points: usize,
     ds_max: f64,
     sweep_dir: Option<&Path>,
+    second: Option<(&str, f64)>,
     quiet: bool,
 ) -> Result<(), Failure> {
     use crate::bifurcation::{self, outputs};
@@ -565,5 +566,21 @@ pub fn continuation(
     bar.finish();
     outputs::write(&dir, &req, &study, dots).map_err(io_failed)?;
     print!("{}", bifurcation::summary(&study, &dir));
+    if let Some((key2, to2)) = second {
+        let curves =
+            bifurcation::curves::tangency_curves(&req, &study, key2, to2).map_err(refused)?;
+        outputs::write_curves(&dir, &req, key2, &curves).map_err(io_failed)?;
+        for c in &curves {
+            println!(
+                "{} ({}) in {} and {key2}: {} points, {}",
+                c.from,
+                c.guard,
+                req.key,
+                c.points.len(),
+                c.end
+            );
+        }
+        println!("wrote {}: curves.csv, two-parameter.png", dir.display());
+    }
     Ok(())
 }

@@ -167,7 +167,7 @@ pub fn rom_default_scenario() -> Scenario {
 
 /// The hybrid system of a ROM scenario: `model` under the scenario's
 /// contact law, drive and torque, with its clearance.
-pub(crate) fn system<L: Lagrangian<N>, const N: usize>(sc: &Scenario, model: L) -> RomSystem<L, N> {
+pub fn system<L: Lagrangian<N>, const N: usize>(sc: &Scenario, model: L) -> RomSystem<L, N> {
     let p = &sc.params;
     RomSystem {
         model,

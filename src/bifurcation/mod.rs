@@ -4,9 +4,11 @@
 //!
 //! - [`problem`]: the scenario as a continuation problem (the ROM seen from
 //!   the stator, the key as the parameter) and its starting points;
+//! - [`curves`]: the grazings of a branch continued in a second key;
 //! - [`outputs`]: `branches.csv`, `points.csv`, `continuation.json` and the
 //!   figure.
 
+pub mod curves;
 pub mod outputs;
 pub mod problem;
 

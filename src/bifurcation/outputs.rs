@@ -11,6 +11,9 @@
 //!   changes), each with what happens there;
 //! - `continuation.json`: what was asked (the scenario, its hash, the key,
 //!   the range, the settings) and how each branch ended;
+//! - with `--param2 KEY2 --to2 VALUE`, `curves.csv` (each grazing of an
+//!   equilibrium branch continued in the two parameters: `curve, from,
+//!   guard, param, param2`) and `two-parameter.png`;
 //! - `bifurcation.png`: the diagram ([`crate::plot::bifurcation`]), with a
 //!   sweep's runs as grey dots behind when `--sweep DIR` names one.
 
@@ -23,11 +26,13 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 /// The files `drillsim continue` writes in its output folder.
-pub const FILES: [&str; 4] = [
+pub const FILES: [&str; 6] = [
     "branches.csv",
     "points.csv",
     "continuation.json",
     "bifurcation.png",
+    "curves.csv",
+    "two-parameter.png",
 ];
 
 /// The header of `branches.csv`.
@@ -256,5 +261,45 @@ pub fn write(
             dots,
             ..plan(req, study)
         },
+    )
+}
+
+/// `curves.csv`'s text.
+pub fn curves_csv(curves: &[super::curves::TangencyCurve]) -> String {
+    let mut s = String::from("curve,from,guard,param,param2\n");
+    for (i, c) in curves.iter().enumerate() {
+        for (a, b) in &c.points {
+            let _ = writeln!(
+                s,
+                "{i},{},{},{a},{b}",
+                csv_field(&c.from),
+                csv_field(&c.guard)
+            );
+        }
+    }
+    s
+}
+
+/// Writes `curves.csv` and `two-parameter.png` into `dir`.
+pub fn write_curves(
+    dir: &Path,
+    req: &Request,
+    key2: &str,
+    curves: &[super::curves::TangencyCurve],
+) -> std::io::Result<()> {
+    write_atomic(&dir.join("curves.csv"), curves_csv(curves).as_bytes())?;
+    let drawn: Vec<(String, Vec<(f64, f64)>)> = curves
+        .iter()
+        .filter(|c| c.points.len() >= 2)
+        .map(|c| (format!("{} ({})", c.from, c.guard), c.points.clone()))
+        .collect();
+    if drawn.is_empty() {
+        return Ok(());
+    }
+    crate::plot::bifurcation::draw_curves(
+        dir,
+        &format!("{}: grazings in {} and {key2}", req.scenario.name, req.key),
+        (req.key.as_str(), key2),
+        &drawn,
     )
 }

@@ -78,6 +78,9 @@ pub struct SpecialRow {
     pub stable: bool,
     /// What happens (the guard of a tangency, the end's reason, ...).
     pub detail: String,
+    /// The state there, seen from the stator (with the period: a restart's
+    /// or a two-parameter run's start).
+    pub state: Vec<f64>,
 }
 
 /// A finished continuation.
@@ -367,6 +370,7 @@ fn special_rows<
             rho_max,
             stable: pt.stable,
             detail,
+            state: pt.steady.x.clone(),
         }
     };
     if let Some(first) = b.points.first() {

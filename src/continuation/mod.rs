@@ -19,6 +19,8 @@
 //!   of the event sequence;
 //! - [`rom`]: the reduced-order models as such systems, in the frame turning
 //!   with a speed drive;
+//! - [`two_parameter`]: a tangency of an equilibrium (a grazing) continued
+//!   in two parameters;
 //! - [`seed`]: starting guesses from a state near an attractor;
 //! - [`benchmarks`]: the impact oscillator and the Jeffcott rotor, whose
 //!   steady states are closed forms (the method's references).
@@ -33,3 +35,4 @@ pub mod rom;
 pub mod seed;
 pub mod special;
 pub mod system;
+pub mod two_parameter;

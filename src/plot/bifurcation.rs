@@ -177,3 +177,49 @@ pub fn draw(dir: &Path, plan: &BifurcationPlan) -> std::io::Result<()> {
     }
     tmp.commit(&target)
 }
+
+/// Draws `two-parameter.png` into `dir`: each curve `(label, points)` in
+/// the plane of the two parameters, named at its middle point.
+pub fn draw_curves(
+    dir: &Path,
+    title: &str,
+    labels: (&str, &str),
+    curves: &[(String, Vec<(f64, f64)>)],
+) -> std::io::Result<()> {
+    init_font();
+    let (tmp, target) = paths(dir, "two-parameter")?;
+    let (x0, x1) = range(curves.iter().flat_map(|c| c.1.iter().map(|p| p.0)));
+    let (y0, y1) = range(curves.iter().flat_map(|c| c.1.iter().map(|p| p.1)));
+    {
+        let root = BitMapBackend::new(&tmp, (900, 650)).into_drawing_area();
+        root.fill(&WHITE).map_err(io_err)?;
+        let mut ch = ChartBuilder::on(&root)
+            .caption(title, (crate::plot::FAMILY, 20))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(64)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(io_err)?;
+        ch.configure_mesh()
+            .x_desc(labels.0)
+            .y_desc(labels.1)
+            .label_style((crate::plot::FAMILY, 13))
+            .draw()
+            .map_err(io_err)?;
+        for (i, (label, pts)) in curves.iter().enumerate() {
+            let c = label_colour("", i);
+            ch.draw_series(LineSeries::new(pts.clone(), c.stroke_width(3)))
+                .map_err(io_err)?;
+            if let Some(&(x, y)) = pts.get(pts.len() / 2) {
+                ch.draw_series(std::iter::once(Text::new(
+                    label.clone(),
+                    (x, y),
+                    (crate::plot::FAMILY, 14),
+                )))
+                .map_err(io_err)?;
+            }
+        }
+        root.present().map_err(|e| crate::plot::written(&tmp, e))?;
+    }
+    tmp.commit(&target)
+}

@@ -337,3 +337,99 @@ fn the_polar_model_grazes_where_the_closed_form_says_too() {
         gr.param
     );
 }
+
+/// Two-parameter continuation of the grazing point GR1 of the off-wall
+/// branch in (drive speed, imbalance mass): every point of the curve is at
+/// the speed where the closed form's steady rotation with that imbalance
+/// touches the shell (1e-6), over 30 g down to 10 g and up to 60 g.
+#[test]
+fn the_grazing_point_continued_in_speed_and_imbalance_is_the_closed_forms_curve() {
+    use drillsim::continuation::rom::Rotating;
+    use drillsim::continuation::system::Hybrid;
+    use drillsim::continuation::two_parameter::{continue_tangency, CurveSettings};
+    use drillsim::model::drive::{rpm, Drive};
+    use drillsim::rom::hybrid::Mode;
+    use drillsim::rom::models::Cartesian;
+    let sc = shipped("continue-exact3-centred.toml");
+    let study = go(sc.clone(), 30.0, 200);
+    let gr = study.special.iter().find(|s| s.kind == "GR").unwrap();
+    let at = |speed: f64, m_b: f64| {
+        let s = drillsim::sweep::grid::scenario_with(&sc, "rig.m_b", m_b).unwrap();
+        let mut sys = drillsim::run::system(&s, Cartesian { p: s.params });
+        sys.drive = Drive::constant_speed(rpm(speed));
+        Rotating::new(sys).unwrap()
+    };
+    let probe = at(gr.param, 0.03);
+    let guard = (0..8)
+        .find(|&i| probe.guard_name(Mode::Free, i) == "contact onset")
+        .expect("the free mode's contact guard");
+    for (up, lo, hi) in [(false, 0.01, 0.03), (true, 0.03, 0.06)] {
+        let curve = continue_tangency(
+            at,
+            Mode::Free,
+            guard,
+            &gr.state,
+            (gr.param, 0.03),
+            up,
+            &CurveSettings {
+                ds: 0.05,
+                max_points: 100,
+                p2_range: (lo, hi),
+                tol: 1e-10,
+                scales: (10.0, 0.03),
+            },
+        );
+        assert!(
+            curve.points.len() >= 5,
+            "{} points: {}",
+            curve.points.len(),
+            curve.end
+        );
+        let last = curve.points.last().unwrap().p2;
+        assert!(
+            last <= lo || last >= hi,
+            "stopped at m_b = {last}: {}",
+            curve.end
+        );
+        for pt in &curve.points {
+            let mut p = sc.params;
+            p.m_b = pt.p2;
+            let want = grazing_rpm(&p, 1.0, 60.0);
+            assert!(
+                (pt.p1 - want).abs() < 1e-6 * want,
+                "m_b {}: grazing at {} rpm, closed form {want}",
+                pt.p2,
+                pt.p1
+            );
+        }
+    }
+}
+
+/// `drillsim continue --param2` on the same scenario: the curve it writes
+/// from GR1 in (drive speed, imbalance) up to 80 g is the closed form's.
+#[test]
+fn the_commands_two_parameter_curve_is_the_closed_forms() {
+    let sc = shipped("continue-exact3-centred.toml");
+    let req = Request {
+        scenario: sc.clone(),
+        key: "drive.speed_rpm".into(),
+        to: 30.0,
+        settings: Settings::default(),
+    };
+    let study = continue_scenario(&req, &mut |_, _| {}).unwrap();
+    let curves =
+        drillsim::bifurcation::curves::tangency_curves(&req, &study, "rig.m_b", 0.08).unwrap();
+    assert_eq!(curves.len(), 1, "one grazing on the branch");
+    let c = &curves[0];
+    assert_eq!(c.guard, "contact onset");
+    assert!(c.points.last().unwrap().1 >= 0.08, "{}", c.end);
+    for &(speed, m_b) in &c.points {
+        let mut p = sc.params;
+        p.m_b = m_b;
+        let want = grazing_rpm(&p, 1.0, 60.0);
+        assert!(
+            (speed - want).abs() < 1e-6 * want,
+            "m_b {m_b}: {speed} rpm, closed form {want}"
+        );
+    }
+}

@@ -212,6 +212,19 @@ pub enum Command {
         /// the branches (each run's rho_max).
         #[arg(long, value_name = "DIR")]
         sweep: Option<PathBuf>,
+        /// A second key: each grazing of an equilibrium branch is continued
+        /// in --param and this key, from the scenario's value to --to2
+        /// (curves.csv, two-parameter.png).
+        #[arg(long, value_name = "KEY", requires = "to2")]
+        param2: Option<String>,
+        /// The second key's other end.
+        #[arg(
+            long,
+            value_name = "VALUE",
+            allow_negative_numbers = true,
+            requires = "param2"
+        )]
+        to2: Option<f64>,
     },
     /// Calibrate a rig's free parameters on declared observations: every
     /// candidate of the spec's grid runs each observation's scenario;

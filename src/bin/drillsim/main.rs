@@ -87,6 +87,8 @@ fn try_main(args: Cli) -> Result<(), Failure> {
             max_points,
             ds_max,
             sweep,
+            param2,
+            to2,
         } => cli::continuation(
             &scenario,
             &param,
@@ -95,6 +97,7 @@ fn try_main(args: Cli) -> Result<(), Failure> {
             max_points,
             ds_max,
             sweep.as_deref(),
+            param2.as_deref().zip(to2),
             q,
         ),
     }
