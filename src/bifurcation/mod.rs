@@ -45,6 +45,11 @@ pub fn summary(study: &Study, dir: &std::path::Path) -> String {
             p.detail
         );
     }
-    let _ = writeln!(s, "wrote {}: {}", dir.display(), outputs::FILES.join(", "));
+    let _ = writeln!(
+        s,
+        "wrote {}: {}",
+        dir.display(),
+        outputs::FILES[..4].join(", ")
+    );
     s
 }

@@ -25,7 +25,8 @@ use crate::sink::guard::{self, FolderLock, LockError, TargetError};
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// The files `drillsim continue` writes in its output folder.
+/// The files `drillsim continue` writes in its output folder (the first
+/// four always; the last two with `--param2`).
 pub const FILES: [&str; 6] = [
     "branches.csv",
     "points.csv",

@@ -91,6 +91,7 @@ pub fn continue_branch<F: Family>(
             }
             _ => None,
         };
+        let by_chord = chord.is_some();
         let corrected = match chord {
             Some(c) => Ok(c),
             None => correct_arclength(fam, &pred, &tau, &last.steady.x, &sc, &settings.newton),
@@ -120,10 +121,12 @@ pub fn continue_branch<F: Family>(
                 // The corrector stops when both the residual and its last
                 // step are below the tolerance: from a good prediction
                 // Newton takes 3-4 iterations (quadratic convergence from
-                // about 1e-3), the chord a few more (linear convergence).
-                if iters <= 5 {
+                // about 1e-3), the chord a few more (linear convergence):
+                // each has its own counts for a good and a poor step.
+                let (good, poor) = if by_chord { (7, 10) } else { (5, 8) };
+                if iters <= good {
                     ds = (ds * 1.5).min(settings.ds_max);
-                } else if iters >= 8 {
+                } else if iters >= poor {
                     ds = (ds * 0.5).max(settings.ds_min);
                 }
                 // Approach a tangency geometrically: at most 0.9 of the way
