@@ -172,19 +172,7 @@ fn end_state<L: Lagrangian<N>, const N: usize>(
         ));
     }
     let s = last.0.ok_or("the starting run gave no sample")?;
-    let polar = PolarState {
-        rho: s.rho,
-        theta: s.theta,
-        phi: s.phi,
-        alpha: s.alpha,
-        psi: s.psi,
-        rho_dot: s.rho_dot,
-        theta_dot: s.theta_dot,
-        phi_dot: s.phi_dot,
-        alpha_dot: s.alpha_dot,
-        psi_dot: s.psi_dot,
-    };
-    let (q, v) = sys.model.from_polar(&polar);
+    let (q, v) = sys.model.from_polar(&PolarState::of_sample(&s));
     Ok(Phase { q, v })
 }
 

@@ -101,6 +101,24 @@ pub struct Kinematics {
     pub psi_dot: f64,
 }
 
+impl PolarState {
+    /// The state a sample records (a run's end state, to start from).
+    pub fn of_sample(s: &crate::record::Sample) -> PolarState {
+        PolarState {
+            rho: s.rho,
+            theta: s.theta,
+            phi: s.phi,
+            alpha: s.alpha,
+            psi: s.psi,
+            rho_dot: s.rho_dot,
+            theta_dot: s.theta_dot,
+            phi_dot: s.phi_dot,
+            alpha_dot: s.alpha_dot,
+            psi_dot: s.psi_dot,
+        }
+    }
+}
+
 /// A reduced-order model with `N` generalized coordinates, defined by its energies.
 pub trait Lagrangian<const N: usize> {
     /// Short name (`rom.liao4`, ...).

@@ -100,6 +100,30 @@ fn grazing_rpm(p: &drillsim::model::params::RomParams, lo: f64, hi: f64) -> f64 
     0.5 * (lo + hi)
 }
 
+/// The branch's first grazing is at the closed form's speed (1e-6).
+fn assert_grazes_where_the_closed_form_says(study: &Study, p: &drillsim::model::params::RomParams) {
+    let gr = study
+        .special
+        .iter()
+        .find(|s| s.kind == "GR")
+        .unwrap_or_else(|| panic!("no grazing found: {:?}", study.special));
+    let want = grazing_rpm(p, 5.0, gr.param + 5.0);
+    assert!(
+        (gr.param - want).abs() < 1e-6 * want,
+        "grazing at {} rpm, closed form {want} rpm",
+        gr.param
+    );
+}
+
+/// The row of `rows` nearest in speed to `rpm`.
+fn nearest<'a>(
+    rows: impl Iterator<Item = &'a drillsim::bifurcation::BranchRow>,
+    rpm: f64,
+) -> &'a drillsim::bifurcation::BranchRow {
+    rows.min_by(|a, b| (a.param - rpm).abs().total_cmp(&(b.param - rpm).abs()))
+        .expect("a branch with points")
+}
+
 #[test]
 fn the_off_wall_whirl_grazes_the_shell_where_the_closed_form_says() {
     let sc = shipped("continue-exact3-centred.toml");
@@ -119,17 +143,7 @@ fn the_off_wall_whirl_grazes_the_shell_where_the_closed_form_says() {
         );
         assert_eq!(r.kind, "equilibrium");
     }
-    let gr = study
-        .special
-        .iter()
-        .find(|s| s.kind == "GR")
-        .unwrap_or_else(|| panic!("no grazing found: {:?}", study.special));
-    let want = grazing_rpm(&p, 5.0, gr.param + 5.0);
-    assert!(
-        (gr.param - want).abs() < 1e-6 * want,
-        "grazing at {} rpm, closed form {want} rpm",
-        gr.param
-    );
+    assert_grazes_where_the_closed_form_says(&study, &p);
 }
 
 #[test]
@@ -142,17 +156,7 @@ fn the_off_wall_branch_is_where_the_scenarios_own_runs_end() {
     // it is stable there.
     for frac in [0.3, 0.6, 0.9] {
         let rpm = 5.0 + frac * (gr - 5.0);
-        let near = study
-            .rows
-            .iter()
-            .filter(|r| r.label == "centred")
-            .min_by(|a, b| {
-                (a.param - rpm)
-                    .abs()
-                    .partial_cmp(&(b.param - rpm).abs())
-                    .unwrap()
-            })
-            .unwrap();
+        let near = nearest(study.rows.iter().filter(|r| r.label == "centred"), rpm);
         let run = with_speed(&sc, near.param);
         let mut last = drillsim::record::Memory::default();
         drillsim::run::run_into(&run, &mut last).unwrap();
@@ -209,16 +213,7 @@ fn the_rolling_branch_rolls_and_attracts_where_its_multipliers_say() {
     let targets = [130.0, 90.0, 50.0];
     let mut state = sc.initial;
     for rpm in targets {
-        let row = study
-            .rows
-            .iter()
-            .min_by(|a, b| {
-                (a.param - rpm)
-                    .abs()
-                    .partial_cmp(&(b.param - rpm).abs())
-                    .unwrap()
-            })
-            .unwrap();
+        let row = nearest(study.rows.iter(), rpm);
         let text = sc
             .text
             .replace("speed_rpm = 150.0", &format!("speed_rpm = {:?}", row.param));
@@ -246,19 +241,7 @@ fn the_rolling_branch_rolls_and_attracts_where_its_multipliers_say() {
             row.param,
             row.stats.whirl_ratio
         );
-        let last = mem.samples.last().unwrap();
-        state = drillsim::rom::PolarState {
-            rho: last.rho,
-            theta: last.theta,
-            phi: last.phi,
-            alpha: last.alpha,
-            psi: last.psi,
-            rho_dot: last.rho_dot,
-            theta_dot: last.theta_dot,
-            phi_dot: last.phi_dot,
-            alpha_dot: last.alpha_dot,
-            psi_dot: last.psi_dot,
-        };
+        state = drillsim::rom::PolarState::of_sample(mem.samples.last().unwrap());
     }
 }
 
@@ -325,17 +308,7 @@ fn the_polar_model_grazes_where_the_closed_form_says_too() {
     let polar = load_text(&text, "<liao3>", "continue-liao3-centred").unwrap();
     let p = polar.params;
     let study = go(polar, 30.0, 200);
-    let gr = study
-        .special
-        .iter()
-        .find(|s| s.kind == "GR")
-        .unwrap_or_else(|| panic!("no grazing found: {:?}", study.special));
-    let want = grazing_rpm(&p, 5.0, gr.param + 5.0);
-    assert!(
-        (gr.param - want).abs() < 1e-6 * want,
-        "grazing at {} rpm, closed form {want} rpm",
-        gr.param
-    );
+    assert_grazes_where_the_closed_form_says(&study, &p);
 }
 
 /// Two-parameter continuation of the grazing point GR1 of the off-wall
