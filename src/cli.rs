@@ -522,6 +522,12 @@ pub fn continuation(
     if !(ds_max > 0.0 && ds_max.is_finite()) {
         return Err(refused(format!("--ds-max {ds_max}: must be positive")));
     }
+    if second.is_some() && sc.model == crate::scenario::ModelKind::Rapier {
+        return Err(refused(format!(
+            "{}: --param2: two-parameter curves need rom.exact3 or rom.liao3 (the rig's branches are continued in one parameter)",
+            sc.source
+        )));
+    }
     let from = bifurcation::problem::param_value(&sc, param).map_err(refused)?;
     if from == to {
         return Err(refused(format!(

@@ -4,6 +4,8 @@
 //!
 //! - [`problem`]: the scenario as a continuation problem (the ROM seen from
 //!   the stator, the key as the parameter) and its starting points;
+//! - [`rig`]: a rig scenario as such a problem (the multibody rig seen
+//!   from the drive, by shooting on its step map);
 //! - [`curves`]: the grazings of a branch continued in a second key;
 //! - [`outputs`]: `branches.csv`, `points.csv`, `continuation.json` and the
 //!   figure.
@@ -11,6 +13,7 @@
 pub mod curves;
 pub mod outputs;
 pub mod problem;
+pub mod rig;
 
 pub use problem::{continue_scenario, BranchRow, Request, SpecialRow, Study};
 

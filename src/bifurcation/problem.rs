@@ -140,7 +140,10 @@ pub fn param_value(sc: &Scenario, key: &str) -> Result<f64, String> {
 /// valid values of that key (by the scenario rules).
 pub fn check(req: &Request) -> Result<(), String> {
     let sc = &req.scenario;
-    if !matches!(sc.model, ModelKind::Exact3 | ModelKind::Liao3) {
+    if !matches!(
+        sc.model,
+        ModelKind::Exact3 | ModelKind::Liao3 | ModelKind::Rapier
+    ) {
         return Err(unsupported(sc));
     }
     param_value(sc, SPEED_KEY)?;
@@ -152,7 +155,7 @@ pub fn check(req: &Request) -> Result<(), String> {
 
 fn unsupported(sc: &Scenario) -> String {
     format!(
-        "{}: model {}: continuation follows the steady states of rom.exact3 or rom.liao3 under a speed drive, in the frame turning with it (the rig and the torque-driven models are not supported yet); use one of those models",
+        "{}: model {}: continuation follows the steady states of rom.exact3, rom.liao3 or the rig (rapier) under a speed drive, in the frame turning with it (the other ROMs and the torque-driven models are not supported yet); use one of those models",
         sc.source,
         sc.model.name()
     )
@@ -191,6 +194,7 @@ pub fn continue_scenario(
             },
             progress,
         ),
+        ModelKind::Rapier => super::rig::rig_study(req, progress),
         _ => Err(unsupported(&req.scenario)),
     }
 }

@@ -19,6 +19,8 @@
 //!   of the event sequence;
 //! - [`rom`]: the reduced-order models as such systems, in the frame turning
 //!   with a speed drive;
+//! - [`rig`]: the multibody rig's steady states, by shooting on the engine's
+//!   own step map in the frame turning with the drive;
 //! - [`two_parameter`]: a tangency of an equilibrium (a grazing) continued
 //!   in two parameters;
 //! - [`seed`]: starting guesses from a state near an attractor;
@@ -31,6 +33,7 @@ pub mod corrector;
 pub mod flow;
 pub mod margin;
 pub mod orbit;
+pub mod rig;
 pub mod rom;
 pub mod seed;
 pub mod special;

@@ -579,6 +579,12 @@ impl RigSim {
         }
     }
 
+    /// The index of the drive joint's rate in the multibody's generalized
+    /// velocities ([`crate::multibody::RigState::velocities`]).
+    pub fn drive_dof(&self) -> usize {
+        self.drive_dof
+    }
+
     /// The drive joint's speed \[rad/s\].
     pub fn drive_speed(&self) -> f64 {
         let (mb, _) = self

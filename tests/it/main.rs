@@ -23,6 +23,7 @@ mod progress;
 mod rapier_rig;
 mod rapier_speed;
 mod rerun_client;
+mod rig_continuation;
 mod rolling_contact;
 mod signals;
 mod support;

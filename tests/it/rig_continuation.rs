@@ -1,0 +1,473 @@
+//! The rig's steady states by shooting on the engine's step map.
+
+use drillsim::continuation::rig::{continue_rig, DriveFrame, RigKind, RigModel, RigSettings};
+use drillsim::model::drive::{rpm, Drive};
+use drillsim::record::Memory;
+use drillsim::scenario::Scenario;
+use std::f64::consts::PI;
+
+fn try_scenario(rpm_: f64, extra: &str) -> Result<Scenario, String> {
+    let text = format!(
+        "schema = 1\nname = \"probe\"\nmodel = \"rapier\"\nduration = 30.0\n\
+         [rig]\nurdf = \"models/lab-rig-calibrated.urdf\"\nm_b = 0.028\n\
+         [contact]\nlaw = \"switch\"\npair = \"rubber-aluminium\"\n{extra}\n\
+         [drive]\nspeed_rpm = {rpm_}\n\
+         [rapier]\ndt = 1e-4\nspring_implicitness = 1.0\n\
+         [output]\nsample_rate = 100.0\n"
+    );
+    drillsim::run::load_text(&text, "<probe>", "probe").map_err(|e| e.to_string())
+}
+
+fn scenario(rpm_: f64, extra: &str) -> Scenario {
+    try_scenario(rpm_, extra).expect("scenario")
+}
+
+fn model_of(sc: &Scenario) -> RigModel {
+    let setup = sc.rig.as_ref().unwrap();
+    let omega = match sc.drive {
+        Drive::Speed { omega1, .. } => omega1,
+        _ => unreachable!(),
+    };
+    RigModel {
+        chain: setup.chain.clone(),
+        law: sc.law,
+        omega,
+        settings: setup.settings,
+    }
+}
+
+/// Steps of the equilibria's map in the tests: 0.01 s at dt 1e-4.
+const STEPS: usize = 100;
+
+/// A rig scenario's end state as the seed of its steady state: the model
+/// under the final speed, the drive frame and the reduced state.
+fn seed(
+    sc: &Scenario,
+    held: &Scenario,
+) -> (
+    RigModel,
+    DriveFrame,
+    Vec<f64>,
+    Vec<drillsim::record::Sample>,
+) {
+    let mut m = Memory::default();
+    let rep = drillsim::run::run_into(sc, &mut m).expect("run");
+    let state = rep.final_rig.expect("a rig state");
+    let model = model_of(held);
+    let frame = DriveFrame::new(state.clone(), model.sim(model.settings.dt).drive_dof());
+    let z0 = frame.reduce(&state);
+    (model, frame, z0, m.samples)
+}
+
+/// The steady state at the seed's parameter alone (one corrected point).
+fn one_point(
+    model: &RigModel,
+    frame: DriveFrame,
+    z0: &[f64],
+    steps: usize,
+) -> drillsim::continuation::rig::RigSteady {
+    let m = model.clone();
+    let fam = move |_: f64| -> Result<RigModel, String> { Ok(m.clone()) };
+    let set = RigSettings {
+        max_points: 1,
+        ..RigSettings::default()
+    };
+    let br = continue_rig(
+        &fam,
+        frame,
+        RigKind::Equilibrium { steps },
+        z0,
+        0.0,
+        1.0,
+        &set,
+        &mut |_, _| {},
+    )
+    .expect("the steady state");
+    br.points.into_iter().next().expect("a point")
+}
+
+fn mean(v: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x, n + 1));
+    s / n as f64
+}
+
+/// The synchronous whirl of the rig with non-rotating damping, found by
+/// shooting on the step map from a run that has not settled, is where a
+/// long damped run from rest ends (brute force), and it decays as a
+/// Jeffcott rotor with stationary damping: seen from the drive both whirl
+/// modes decay at `c / (2 m_eff)` (the shift by the drive speed moves only
+/// their frequencies), `m_eff` the disc, the imbalance and the rod's
+/// Rayleigh share (33/140 of its mass) of a cantilever with a tip mass.
+#[test]
+fn rig_synchronous_whirl_is_the_damped_runs_end_and_decays_at_c_over_2m() {
+    let urdf = "models/variants/lab-rig-calibrated-stationary-damping-2pc.urdf";
+    let mk = |duration: f64| {
+        let text = format!(
+            "schema = 1\nname = \"damped\"\nmodel = \"rapier\"\nduration = {duration}\n\
+             [rig]\nurdf = \"{urdf}\"\nm_b = 0.028\n\
+             [contact]\nlaw = \"switch\"\npair = \"rubber-aluminium\"\n\
+             [drive]\nspeed_rpm = 37.5\n\
+             [rapier]\ndt = 1e-4\nspring_implicitness = 1.0\n\
+             [output]\nsample_rate = 100.0\n"
+        );
+        drillsim::run::load_text(&text, "<damped>", "damped").expect("scenario")
+    };
+    // Brute force: 60 s from rest, about 8 decay times.
+    let long = mk(60.0);
+    let mut m = Memory::default();
+    drillsim::run::run_into(&long, &mut m).expect("run");
+    let tail = &m.samples[m.samples.len() - 100..];
+    let rho_run = mean(tail.iter().map(|s| s.rho));
+    // The seed: 4 s from rest, still far from settled.
+    let (model, frame, z0, short) = seed(&mk(4.0), &long);
+    let rho_seed = short.last().unwrap().rho;
+    let pt = one_point(&model, frame, &z0, STEPS);
+    let rho = pt.observed.stats.rho_mean;
+    assert!(
+        (rho_seed - rho_run).abs() > 0.05 * rho_run,
+        "the seed is not settled: {rho_seed} vs {rho_run}"
+    );
+    assert!(
+        (rho - rho_run).abs() < 2e-3 * rho_run,
+        "rho {rho} vs the damped run's {rho_run}"
+    );
+    assert!(
+        (pt.observed.stats.whirl_ratio - 1.0).abs() < 1e-3,
+        "{:?}",
+        pt.observed.stats
+    );
+    assert_eq!(pt.observed.stats.contact_fraction, 0.0);
+    assert!(pt.stable(RigKind::Equilibrium { steps: STEPS }, 1e-6));
+    // The modes seen from the drive, by frequency: the two whirl modes
+    // (omega_n -+ Omega, about 2.7 and 10.5 rad/s), then the torsion's
+    // (about 48 rad/s); each pair once, from the upper half-plane.
+    // (The rod's second bending mode, near 130 rad/s, is below the map's
+    // Nyquist frequency pi / (STEPS dt) = 314 rad/s, so it does not alias
+    // into the whirl's band.)
+    let t_map = STEPS as f64 * 1e-4;
+    let pairs = upper_pairs(&pt.multipliers, t_map);
+    let c = 0.197;
+    let m_rod = 2700.0 * PI / 4.0 * 0.00635f64.powi(2) * 0.885;
+    let decay = c / (2.0 * (0.708 + 0.028 + 33.0 / 140.0 * m_rod));
+    assert!(
+        pairs[1].0 < 20.0 && pairs[2].0 > 20.0,
+        "two whirl modes below 20 rad/s: {pairs:?}"
+    );
+    for (freq, rate) in &pairs[..2] {
+        assert!(
+            (rate - decay).abs() < 0.03 * decay,
+            "whirl mode at {freq} rad/s: decay {rate} vs c/2m {decay}: {pairs:?}"
+        );
+    }
+    // The torsion is not damped by the rig: its decay is the implicit
+    // spring's numerical damping, ln(1 + w^2 dt^2) / (2 dt), which the
+    // multipliers must show (they report the engine, numerics included).
+    let (w_t, rate_t) = pairs[2];
+    let dt = 1e-4;
+    let euler = (1.0 + w_t * w_t * dt * dt).ln() / (2.0 * dt);
+    assert!(w_t > 30.0 && w_t < 60.0, "{pairs:?}");
+    assert!(
+        (rate_t - euler).abs() < 0.05 * euler,
+        "torsion at {w_t} rad/s: decay {rate_t} vs implicit Euler's {euler}"
+    );
+}
+
+/// The complex multipliers of the upper half-plane as (frequency, decay
+/// rate) over a map of `t_map`, by increasing frequency.
+fn upper_pairs(mu: &[(f64, f64)], t_map: f64) -> Vec<(f64, f64)> {
+    let mut v: Vec<(f64, f64)> = mu
+        .iter()
+        .filter(|m| m.1 > 1e-9 && m.0.hypot(m.1) > 0.9)
+        .map(|m| (m.1.atan2(m.0) / t_map, -m.0.hypot(m.1).ln() / t_map))
+        .collect();
+    v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    v
+}
+
+/// The lateral mode seen from the drive: the undamped rig's synchronous
+/// whirl at 37.5 rpm has multipliers `exp(+-i (omega_n -+ Omega) T)`, with
+/// `omega_n` the frequency of the rig's own free vibration at rest (a
+/// kicked rotor, its zero crossings counted over 20 s).
+#[test]
+fn rig_whirl_multipliers_turn_at_the_free_vibration_shifted_by_the_drive() {
+    // Free vibration at rest.
+    let held0 = scenario(0.0, "");
+    let model0 = model_of(&held0);
+    let mut sim = model0.sim(1e-4);
+    let x_rest = sim.rotor_centre().x;
+    sim.give_rotor_velocity(0.01, 0.0);
+    let mut crossings = Vec::new();
+    let mut prev = 0.0;
+    for i in 0..200_000 {
+        sim.step();
+        let x = sim.rotor_centre().x - x_rest;
+        if i > 0 && prev < 0.0 && x >= 0.0 {
+            crossings.push(i as f64 * 1e-4 - x / (x - prev) * 1e-4);
+        }
+        prev = x;
+    }
+    let n = crossings.len() - 1;
+    let omega_n = 2.0 * PI * n as f64 / (crossings[n] - crossings[0]);
+    // The whirl at 37.5 rpm, seeded from a run that has not settled.
+    let mut sc = scenario(37.5, "");
+    sc.duration = 5.0;
+    let held = scenario(37.5, "");
+    let (model, frame, z0, _) = seed(&sc, &held);
+    let pt = one_point(&model, frame, &z0, STEPS);
+    let omega = rpm(37.5);
+    let t_map = STEPS as f64 * 1e-4;
+    // The two slowest pairs seen from the drive are the whirl modes.
+    let pairs = upper_pairs(&pt.multipliers, t_map);
+    assert!(
+        pairs[1].0 < 20.0 && pairs[2].0 > 20.0,
+        "two whirl modes below 20 rad/s: {pairs:?}"
+    );
+    let args = [pairs[0].0, pairs[1].0];
+    let (slow, fast) = (omega_n - omega, omega_n + omega);
+    assert!(
+        (args[0] - slow).abs() < 0.03 * slow,
+        "backward-seen {} vs {slow} (omega_n {omega_n})",
+        args[0]
+    );
+    assert!(
+        (args[1] - fast).abs() < 0.03 * fast,
+        "forward-seen {} vs {fast} (omega_n {omega_n})",
+        args[1]
+    );
+    // Undamped: the whirl modes on the unit circle to the engine's
+    // numerical damping (below 1e-2 per second).
+    assert!(
+        pairs[0].1.abs() < 1e-2 && pairs[1].1.abs() < 1e-2,
+        "{pairs:?}"
+    );
+}
+
+#[test]
+#[ignore]
+fn probe_branch() {
+    let e: f64 = std::env::var("PROBE_E")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1.0);
+    let extra = if e < 1.0 {
+        format!("restitution = {e}")
+    } else {
+        String::new()
+    };
+    let p0: f64 = std::env::var("PROBE_P0")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(37.5);
+    let sc = scenario(p0, &extra);
+    let mut m = Memory::default();
+    let rep = drillsim::run::run_into(&sc, &mut m).unwrap();
+    let state = rep.final_rig.unwrap();
+    let model = model_of(&sc);
+    let drive_dof = model.sim(1e-4).drive_dof();
+    let frame = DriveFrame::new(state.clone(), drive_dof);
+    let z0 = frame.reduce(&state);
+    let fam = move |p: f64| -> Result<RigModel, String> { Ok(model_of(&try_scenario(p, &extra)?)) };
+    let set = RigSettings {
+        max_points: 60,
+        p_range: (30.0, 150.0),
+        ..RigSettings::default()
+    };
+    let t = std::time::Instant::now();
+    let br = continue_rig(
+        &fam,
+        frame,
+        RigKind::Equilibrium { steps: 500 },
+        &z0,
+        0.0,
+        p0,
+        &set,
+        &mut |p, s| eprintln!("{p:.3}: {s}"),
+    )
+    .unwrap();
+    eprintln!(
+        "{} points {:.1} s, end {}",
+        br.points.len(),
+        t.elapsed().as_secs_f64(),
+        br.end
+    );
+    for pt in &br.points {
+        eprintln!(
+            "{:.3} N {:.3}..{:.3} gap {:.3e} mu {:?}",
+            pt.p,
+            pt.observed.normal_min,
+            pt.observed.normal_max,
+            pt.observed.gap_min,
+            &pt.multipliers[..2]
+        );
+    }
+}
+
+fn try_ramp(from: f64, to: f64, extra: &str) -> Result<Scenario, String> {
+    let text = format!(
+        "schema = 1\nname = \"probe\"\nmodel = \"rapier\"\nduration = 20.0\n\
+         [rig]\nurdf = \"models/lab-rig-calibrated.urdf\"\nm_b = 0.028\n\
+         [contact]\nlaw = \"switch\"\npair = \"rubber-aluminium\"\n{extra}\n\
+         [drive]\nramp = {{ from_rpm = {from}, to_rpm = {to}, duration = 8.0 }}\n\
+         [rapier]\ndt = 1e-4\nspring_implicitness = 1.0\n\
+         [output]\nsample_rate = 100.0\n"
+    );
+    drillsim::run::load_text(&text, "<probe>", "probe").map_err(|e| e.to_string())
+}
+
+/// PROBE_E (seed restitution), PROBE_RPM (seed speed), PROBE_PARAM
+/// ("rpm" or "e"), PROBE_TO (the other end).
+#[test]
+#[ignore]
+fn probe_wall() {
+    let env = |k: &str, d: f64| {
+        std::env::var(k)
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(d)
+    };
+    let e = env("PROBE_E", 0.5);
+    let rpm0 = env("PROBE_RPM", 64.82);
+    let to = env("PROBE_TO", 1.0);
+    let by_e = std::env::var("PROBE_PARAM")
+        .map(|s| s == "e")
+        .unwrap_or(true);
+    let sc = try_ramp(46.57, rpm0, &format!("restitution = {e}")).unwrap();
+    let mut m = Memory::default();
+    let rep = drillsim::run::run_into(&sc, &mut m).unwrap();
+    let n = m.samples.len();
+    let tail = &m.samples[n - n / 10..];
+    let w = tail.iter().map(|s| s.whirl_rate).sum::<f64>() / tail.len() as f64 / rpm(rpm0);
+    let c = tail.iter().filter(|s| s.f_n > 0.0).count() as f64 / tail.len() as f64;
+    eprintln!(
+        "seed run: whirl ratio {w:.3} contact {c:.2} rho {:.3} mm",
+        tail[0].rho * 1e3
+    );
+    let state = rep.final_rig.unwrap();
+    let model = model_of(&scenario(rpm0, &format!("restitution = {e}")));
+    let frame = DriveFrame::new(state.clone(), model.sim(1e-4).drive_dof());
+    let z0 = frame.reduce(&state);
+    let (p0, lo, hi) = if by_e {
+        (e, e.min(to), e.max(to))
+    } else {
+        (rpm0, rpm0.min(to), rpm0.max(to))
+    };
+    let fam = move |p: f64| -> Result<RigModel, String> {
+        if by_e {
+            Ok(model_of(&try_scenario(
+                rpm0,
+                &format!("restitution = {p}"),
+            )?))
+        } else {
+            Ok(model_of(&try_scenario(p, &format!("restitution = {e}"))?))
+        }
+    };
+    let set = RigSettings {
+        max_points: 40,
+        p_range: (lo, hi),
+        direction: (to - p0).signum(),
+        ..RigSettings::default()
+    };
+    let t = std::time::Instant::now();
+    let br = continue_rig(
+        &fam,
+        frame,
+        RigKind::Equilibrium { steps: 500 },
+        &z0,
+        0.0,
+        p0,
+        &set,
+        &mut |p, s| eprintln!("{p:.4}: {s}"),
+    )
+    .unwrap();
+    eprintln!(
+        "{} points {:.1} s, end {}",
+        br.points.len(),
+        t.elapsed().as_secs_f64(),
+        br.end
+    );
+    for pt in &br.points {
+        eprintln!(
+            "{:.4} N {:.3}..{:.3} gap {:.3e} mu {:?}",
+            pt.p,
+            pt.observed.normal_min,
+            pt.observed.normal_max,
+            pt.observed.gap_min,
+            &pt.multipliers[..4]
+        );
+    }
+}
+
+fn probe_text(drive: &str, e: f64, dt: f64, imp: f64) -> Scenario {
+    let text = format!(
+        "schema = 1\nname = \"probe\"\nmodel = \"rapier\"\nduration = 20.0\n\
+         [rig]\nurdf = \"models/lab-rig-calibrated.urdf\"\nm_b = 0.028\n\
+         [contact]\nlaw = \"switch\"\npair = \"rubber-aluminium\"\nrestitution = {e}\n\
+         [drive]\n{drive}\n\
+         [rapier]\ndt = {dt}\nspring_implicitness = {imp}\n\
+         [output]\nsample_rate = 100.0\n"
+    );
+    drillsim::run::load_text(&text, "<probe>", "probe").unwrap()
+}
+
+/// The slide's largest multiplier over restitutions PROBE_ES at PROBE_RPM,
+/// PROBE_DT, PROBE_IMPL (the seed: a run-up at e = 0.5).
+#[test]
+#[ignore]
+fn probe_e_threshold() {
+    let env = |k: &str, d: f64| {
+        std::env::var(k)
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(d)
+    };
+    let rpm0 = env("PROBE_RPM", 64.82);
+    let dt = env("PROBE_DT", 1e-4);
+    let imp = env("PROBE_IMPL", 1.0);
+    let es: Vec<f64> = std::env::var("PROBE_ES")
+        .unwrap_or("0.9,0.98,0.99,0.995,1.0".into())
+        .split(',')
+        .map(|s| s.parse().unwrap())
+        .collect();
+    let sc = probe_text(
+        &format!("ramp = {{ from_rpm = 46.57, to_rpm = {rpm0}, duration = 8.0 }}"),
+        0.5,
+        dt,
+        imp,
+    );
+    let mut m = Memory::default();
+    let rep = drillsim::run::run_into(&sc, &mut m).unwrap();
+    let state = rep.final_rig.unwrap();
+    let steps = (0.05 / dt).round() as usize;
+    let held = probe_text(&format!("speed_rpm = {rpm0}"), 0.5, dt, imp);
+    let model = model_of(&held);
+    let frame = DriveFrame::new(state.clone(), model.sim(dt).drive_dof());
+    let mut z = frame.reduce(&state);
+    for e in es {
+        let model = model_of(&probe_text(&format!("speed_rpm = {rpm0}"), e, dt, imp));
+        let fam = move |_: f64| -> Result<RigModel, String> { Ok(model.clone()) };
+        let set = RigSettings {
+            max_points: 1,
+            ..RigSettings::default()
+        };
+        let br = continue_rig(
+            &fam,
+            frame.clone(),
+            RigKind::Equilibrium { steps },
+            &z,
+            0.0,
+            1.0,
+            &set,
+            &mut |_, _| {},
+        )
+        .unwrap();
+        let pt = &br.points[0];
+        let mu = pt
+            .multipliers
+            .iter()
+            .map(|m| (m.0.hypot(m.1), m.1.atan2(m.0) / 0.05))
+            .take(4)
+            .collect::<Vec<_>>();
+        eprintln!("rpm {rpm0} dt {dt} impl {imp} e {e}: rho {:.4} mm N {:.4} stable {} max|mu| {:.6} top {:?}", pt.observed.stats.rho_mean * 1e3, pt.observed.normal_max, pt.stable(RigKind::Equilibrium { steps }, 1e-6), pt.max_multiplier(RigKind::Equilibrium { steps }), mu);
+        z = pt.z.clone();
+    }
+}
