@@ -129,7 +129,10 @@ pub(crate) fn rig_study(
     };
     let span = (hi - lo).max(f64::MIN_POSITIVE);
     let branch = continue_rig(&family, frame, kind, &z0, t0, p0, &set, &mut |p, what| {
-        progress(((p - p0).abs() / span).min(1.0), what)
+        progress(
+            ((p - p0).abs() / span).min(1.0),
+            &format!("{key} {p:.6}: {what}"),
+        )
     })?;
     let rows = rows_of(&branch, &set);
     let special = special_rows(&branch, &set);

@@ -566,7 +566,10 @@ pub fn continue_rig<F: RigFamily>(
     let na = frame.angles();
     let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt();
     let sa = rms(&z0[..na]).max(1e-6);
-    let sv = rms(&z0[na..]).max(1e-6);
+    // Rates: a synchronous whirl's are near zero in the drive frame, so
+    // their scale is the angles' over a tenth of a second (else the
+    // arclength would be spent on them and the parameter would crawl).
+    let sv = rms(&z0[na..]).max(10.0 * sa);
     let mut scale: Vec<f64> = (0..n).map(|i| if i < na { sa } else { sv }).collect();
     let orbit = matches!(kind, RigKind::Orbit { .. });
     let mut u: Vec<f64> = z0.to_vec();
@@ -624,19 +627,40 @@ pub fn continue_rig<F: RigFamily>(
             base.push(last.period);
         }
         base.push(last.p);
-        let pred: Vec<f64> = (0..=k)
+        let mut pred: Vec<f64> = (0..=k)
             .map(|j| base[j] + ds * tau[j] * prob.scale[j])
             .collect();
+        // A step over the range's end lands on it instead: the last point
+        // is corrected at the end's value itself.
+        let bound = if pred[k] > set.p_range.1 {
+            Some(set.p_range.1)
+        } else if pred[k] < set.p_range.0 {
+            Some(set.p_range.0)
+        } else {
+            None
+        };
+        if let Some(b) = bound {
+            let s = (b - base[k]) / (pred[k] - base[k]);
+            for j in 0..=k {
+                pred[j] = base[j] + s * (pred[j] - base[j]);
+            }
+            pred[k] = b;
+        }
+        let arc = if bound.is_some() {
+            None
+        } else {
+            Some((tau.as_slice(), pred.as_slice()))
+        };
         let mut w = pred.clone();
         let mut jw = jac.clone();
-        let mut tried = prob.correct(&mut w, &mut jw, Some((&tau, &pred)), set);
+        let mut tried = prob.correct(&mut w, &mut jw, arc, set);
         if tried.is_err() {
             // Past a kink (contact appears or vanishes) the last point's
             // Jacobian misleads: once more from a fresh one at the predictor.
             w = pred.clone();
             tried = prob.residual(&w).and_then(|r0| {
                 jw = prob.jacobian(&w, &r0, set.fd)?;
-                prob.correct(&mut w, &mut jw, Some((&tau, &pred)), set)
+                prob.correct(&mut w, &mut jw, arc, set)
             });
         }
         match tried {
@@ -650,6 +674,10 @@ pub fn continue_rig<F: RigFamily>(
                 progress(pt.p, &describe(&pt, kind));
                 jac = j;
                 points.push(pt);
+                if bound.is_some() {
+                    end = format!("reached the range's end at {p}");
+                    break;
+                }
                 if it <= 3 {
                     ds = (ds * 1.5).min(set.ds_max);
                 } else if it >= 7 {

@@ -398,9 +398,10 @@ fn probe_wall() {
 }
 
 fn probe_text(drive: &str, e: f64, dt: f64, imp: f64) -> Scenario {
+    let urdf = std::env::var("PROBE_URDF").unwrap_or("models/lab-rig-calibrated.urdf".into());
     let text = format!(
         "schema = 1\nname = \"probe\"\nmodel = \"rapier\"\nduration = 20.0\n\
-         [rig]\nurdf = \"models/lab-rig-calibrated.urdf\"\nm_b = 0.028\n\
+         [rig]\nurdf = \"{urdf}\"\nm_b = 0.028\n\
          [contact]\nlaw = \"switch\"\npair = \"rubber-aluminium\"\nrestitution = {e}\n\
          [drive]\n{drive}\n\
          [rapier]\ndt = {dt}\nspring_implicitness = {imp}\n\
@@ -459,7 +460,7 @@ fn probe_e_threshold() {
             &set,
             &mut |_, _| {},
         )
-        .unwrap();
+        .unwrap_or_else(|err| panic!("e {e}: {err}"));
         let pt = &br.points[0];
         let mu = pt
             .multipliers

@@ -179,8 +179,8 @@ pub enum Command {
         #[arg(long, value_name = "ENGINE", value_parser = ["mujoco"])]
         against: Option<String>,
     },
-    /// Follow the steady states of a speed-driven ROM scenario (rom.exact3,
-    /// rom.liao3) in one of its keys: the branch through the state the
+    /// Follow the steady states of a speed-driven scenario (rom.exact3,
+    /// rom.liao3, or the multibody rig) in one of its keys: the branch through the state the
     /// scenario's own run ends in, with its stability (Floquet multipliers)
     /// and special points (folds, period doublings, tori, grazings, stick
     /// onsets); writes branches.csv, points.csv, continuation.json and
@@ -188,7 +188,7 @@ pub enum Command {
     ///
     /// Example: drillsim continue scenarios/continue-exact3-backward-whirl.toml --to 40
     Continue {
-        /// Scenario file (TOML) of rom.exact3 or rom.liao3 with a speed drive.
+        /// Scenario file (TOML) of rom.exact3, rom.liao3 or rapier with a speed drive.
         scenario: PathBuf,
         /// The parameter: a numeric scenario key (e.g. drive.speed_rpm,
         /// rig.m_b, contact.mu).
