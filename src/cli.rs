@@ -584,3 +584,48 @@ pub fn continuation(
     }
     Ok(())
 }
+
+/// `drillsim judge`: a finished sweep's verdicts on the observations file;
+/// `judge.md` and `judge.json` in `out` (default `out/judge/<sweep name>`).
+/// Nothing is written unless the sweep and the file are read and judged.
+pub fn judge(
+    sweep_dir: &Path,
+    observations: &Path,
+    out: Option<PathBuf>,
+    opts: &crate::judge::Options,
+) -> Result<(), Failure> {
+    use crate::judge::{self, table};
+    let j = judge::judge(sweep_dir, observations, opts).map_err(|e| Failure::new(e.exit, e.msg))?;
+    let dir = out.unwrap_or_else(|| PathBuf::from("out/judge").join(&j.sweep));
+    table::write(&dir, &j).map_err(|e| match e {
+        table::WriteError::Target(e) => refused(e),
+        table::WriteError::Locked(e) => locked(e),
+        table::WriteError::Io(e) => io_failed(e),
+    })?;
+    for s in table::scores(&j) {
+        let case = if s.case.is_empty() {
+            String::new()
+        } else {
+            format!(" [{}]", s.case.join(", "))
+        };
+        println!(
+            "{}{case}: training fit {} of {} agree ({} partly); held out {} of {} agree ({} partly, {} disagree)",
+            j.sweep,
+            s.training.agree,
+            s.training.judged(),
+            s.training.partly,
+            s.held_out.agree,
+            s.held_out.judged(),
+            s.held_out.partly,
+            s.held_out.disagree
+        );
+    }
+    if !j.not_covered.is_empty() {
+        println!(
+            "{} observations not covered by the sweep",
+            j.not_covered.len()
+        );
+    }
+    println!("wrote {}: judge.md, judge.json", dir.display());
+    Ok(())
+}

@@ -36,7 +36,8 @@
 //!    [`bifurcation`]: `drillsim continue`, a scenario's steady states
 //!    continued in one of its keys, with their tables and diagram.
 //! 10. [`validate`], [`bench`] and [`calibrate`]: the checks, the timings and
-//!     the calibration of a rig on declared observations.
+//!     the calibration of a rig on declared observations; [`judge`]: a
+//!     sweep's verdicts on the experiment's observations.
 //! 11. [`cli`]: the work of each subcommand (`src/bin/drillsim/` holds the clap
 //!     definitions and dispatches to it).
 #![deny(missing_docs)]
@@ -51,6 +52,7 @@ pub mod eigen;
 pub mod exit;
 pub mod fsio;
 pub mod interrupt;
+pub mod judge;
 pub mod model;
 pub mod multibody;
 pub mod plot;

@@ -26,8 +26,8 @@ use std::path::{Path, PathBuf};
 ///   ROM identification on the multibody;
 /// - `run`: prepare (URDF, identification) and run scenarios into sinks;
 /// - `sweep`: grids of runs;
-/// - `validate`, `bench`, `calibrate`: checks, timings and calibrations built
-///   from runs and sweeps;
+/// - `validate`, `bench`, `calibrate`, `judge`: checks, timings, calibrations
+///   and verdicts built from runs and sweeps;
 /// - `cli`: the subcommands of the binary.
 pub const LAYERS: [&[&str]; 11] = [
     &["model", "exit", "interrupt", "fsio"],
@@ -39,7 +39,7 @@ pub const LAYERS: [&[&str]; 11] = [
     &["plot", "reduce", "eigen"],
     &["run"],
     &["sweep", "bifurcation"],
-    &["validate", "bench", "calibrate"],
+    &["validate", "bench", "calibrate", "judge"],
     &["cli"],
 ];
 

@@ -15,6 +15,7 @@ mod exact3_grid;
 mod figures;
 mod fuzz_inputs;
 mod hardening;
+mod judge;
 mod layers;
 mod mechanisms;
 mod physics;

@@ -242,4 +242,7 @@ pub enum Command {
         #[arg(long, value_name = "N", default_value_t = 0)]
         threads: usize,
     },
+    /// Judge a sweep against the experiment's observations: judge.md, judge.json.
+    #[command(long_about = drillsim::judge::HELP)]
+    Judge(crate::judge_args::Judge),
 }

@@ -3,6 +3,7 @@
 //! of their class ([`drillsim::exit::Exit`], listed in `--help`).
 
 mod args;
+mod judge_args;
 
 use args::{Cli, Command};
 use clap::Parser;
@@ -79,6 +80,13 @@ fn try_main(args: Cli) -> Result<(), Failure> {
             cli::bench(reps, &engine, grid.as_deref(), threads, mujoco, q)
         }
         Command::Calibrate { spec, out, threads } => cli::calibrate(&spec, out, threads, q),
+        Command::Judge(a) => {
+            let opts = drillsim::judge::Options {
+                pair: a.pair,
+                imbalance_g: a.imbalance_g,
+            };
+            cli::judge(&a.sweep_dir, &a.observations, a.out, &opts)
+        }
         Command::Continue {
             scenario,
             param,
