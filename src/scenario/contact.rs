@@ -1,6 +1,11 @@
 //! The `[contact]` table: the friction law and its coefficients (a named
-//! friction pair or the coefficients themselves) and the contact damping.
-//! The stiffness K_p is the rig's (`[rig] k_p`, or the URDF's shell).
+//! friction pair or the coefficients themselves) and the contact's loss:
+//! `damping` \[N s/m\], `restitution`, or the named pair's own
+//! `restitution_aluminium_aluminium`, `restitution_rubber_aluminium`,
+//! `restitution_rubber_rubber` (at most one applies; by default none, the
+//! rig's own loss). A sweep over `contact.pair` gives each pair the
+//! restitution of its key. The stiffness K_p is the rig's (`[rig] k_p`, or
+//! the URDF's shell).
 
 use super::check::{Checker, ScenarioError};
 use crate::model::contact::{friction_pair, FrictionLaw, FRICTION_PAIRS};
@@ -18,6 +23,33 @@ pub(super) struct RawContact {
     pub(super) v_zero: Option<f64>,
     pub(super) damping: Option<f64>,
     pub(super) restitution: Option<f64>,
+    pub(super) restitution_aluminium_aluminium: Option<f64>,
+    pub(super) restitution_rubber_aluminium: Option<f64>,
+    pub(super) restitution_rubber_rubber: Option<f64>,
+}
+
+impl RawContact {
+    /// The per-pair restitution keys (`contact.restitution_<pair>`, the
+    /// pair's name with `_` for `-`), each with its pair and value if given.
+    fn pair_restitutions(&self) -> [(&'static str, &'static str, Option<f64>); 3] {
+        [
+            (
+                "aluminium-aluminium",
+                "contact.restitution_aluminium_aluminium",
+                self.restitution_aluminium_aluminium,
+            ),
+            (
+                "rubber-aluminium",
+                "contact.restitution_rubber_aluminium",
+                self.restitution_rubber_aluminium,
+            ),
+            (
+                "rubber-rubber",
+                "contact.restitution_rubber_rubber",
+                self.restitution_rubber_rubber,
+            ),
+        ]
+    }
 }
 
 /// How the contact loses energy, if the table says: a damper \[N s/m\] or
@@ -30,6 +62,64 @@ pub enum ContactLoss {
     Restitution(f64),
 }
 
+/// A coefficient of restitution given at `key`, checked.
+fn restitution(c: &Checker<'_>, key: &str, e: f64) -> Result<ContactLoss, ScenarioError> {
+    let min = crate::model::contact::MIN_RESTITUTION;
+    if !(e.is_finite() && (min..=1.0).contains(&e)) {
+        return Err(c.err(
+            key,
+            e,
+            format!("must be in [{min}, 1]: a spring-dashpot contact that cannot pull rebounds at least that much"),
+        ));
+    }
+    Ok(ContactLoss::Restitution(e))
+}
+
+/// The contact's loss: `damping`, `restitution`, or the named pair's
+/// `restitution_<pair>` (at most one of them; none: the rig's own). The
+/// keys of the other pairs are ignored (a sweep over `contact.pair` gives
+/// each its own); a pair's key without a named pair is refused.
+fn loss(c: &Checker<'_>, k: &RawContact) -> Result<Option<ContactLoss>, ScenarioError> {
+    let per_pair = k.pair_restitutions();
+    for (_, key, e) in &per_pair {
+        if let Some(e) = e {
+            restitution(c, key, *e)?;
+        }
+    }
+    let mine = per_pair
+        .iter()
+        .find(|(pair, _, e)| e.is_some() && k.pair.as_deref() == Some(*pair));
+    if k.pair.is_none() {
+        if let Some((pair, key, Some(e))) = per_pair.iter().find(|(_, _, e)| e.is_some()) {
+            return Err(c.err(
+                key,
+                e,
+                format!("the restitution of the friction pair `{pair}`, and the table names no `pair` (give `restitution` for its coefficients)"),
+            ));
+        }
+    }
+    match (k.damping, k.restitution, mine) {
+        (Some(_), Some(e), _) => Err(c.err(
+            "contact.restitution",
+            e,
+            "give either `damping` or `restitution`, not both",
+        )),
+        (Some(_), None, Some((_, key, Some(e)))) | (None, Some(_), Some((_, key, Some(e)))) => {
+            Err(c.err(
+                key,
+                e,
+                "give either `damping` / `restitution` or the pair's restitution, not both",
+            ))
+        }
+        (Some(x), None, _) => Ok(Some(ContactLoss::Damping(
+            c.non_negative("contact.damping", x)?,
+        ))),
+        (None, Some(e), _) => restitution(c, "contact.restitution", e).map(Some),
+        (None, None, Some((_, key, Some(e)))) => restitution(c, key, *e).map(Some),
+        (None, None, _) => Ok(None),
+    }
+}
+
 /// Checks the `[contact]` table: the friction law, and the contact damping
 /// \[N s/m\] or restitution if given (else the rig's).
 pub(super) fn parse(
@@ -37,28 +127,7 @@ pub(super) fn parse(
     k: &RawContact,
 ) -> Result<(FrictionLaw, Option<ContactLoss>), ScenarioError> {
     let law_name = k.law.as_deref().unwrap_or("switch");
-    let damping = match (k.damping, k.restitution) {
-        (Some(_), Some(e)) => {
-            return Err(c.err(
-                "contact.restitution",
-                e,
-                "give either `damping` or `restitution`, not both",
-            ))
-        }
-        (Some(x), None) => Some(ContactLoss::Damping(c.non_negative("contact.damping", x)?)),
-        (None, Some(e)) => {
-            let min = crate::model::contact::MIN_RESTITUTION;
-            if !(e.is_finite() && (min..=1.0).contains(&e)) {
-                return Err(c.err(
-                    "contact.restitution",
-                    e,
-                    format!("must be in [{min}, 1]: a spring-dashpot contact that cannot pull rebounds at least that much"),
-                ));
-            }
-            Some(ContactLoss::Restitution(e))
-        }
-        (None, None) => None,
-    };
+    let damping = loss(c, k)?;
     let pair = match &k.pair {
         Some(name) => Some(friction_pair(name).ok_or_else(|| {
             let names: Vec<_> = FRICTION_PAIRS.iter().map(|p| p.name).collect();
@@ -241,5 +310,37 @@ mod tests {
         assert!(e.rule.contains("rubber-rubber"), "{e}");
         let e = refused(&with_contact("pair = \"rubber-rubber\"\ndamping = -1.0"));
         assert_eq!(e.key, "contact.damping");
+    }
+
+    #[test]
+    fn a_pairs_restitution_applies_to_that_pair_only() {
+        use crate::model::contact::damping_for_restitution;
+        let keys = "restitution_rubber_aluminium = 0.6\nrestitution_rubber_rubber = 0.5\n";
+        let c_p = |pair: &str, keys: &str| {
+            let sc = on_table_3_3(&with_contact(&format!("pair = \"{pair}\"\n{keys}"))).unwrap();
+            let p = sc.params;
+            (sc.law.c_p, p.k_p, p.lateral_mass())
+        };
+        // The pair's key is its `restitution`: the one-mode damper of it.
+        for (pair, e) in [("rubber-aluminium", 0.6), ("rubber-rubber", 0.5)] {
+            let (c, k_p, m) = c_p(pair, keys);
+            let (same, _, _) = c_p(pair, &format!("restitution = {e}"));
+            assert_eq!(c, damping_for_restitution(e, k_p, m));
+            assert_eq!(c, same);
+        }
+        // No key for the pair: the rig's own loss, as without the keys.
+        assert_eq!(c_p("aluminium-aluminium", keys).0, 0.0);
+        let e = refused(&with_contact(&format!("mu_s = 0.3\nmu_k = 0.3\n{keys}")));
+        assert_eq!(e.key, "contact.restitution_rubber_aluminium");
+        assert!(e.rule.contains("names no `pair`"), "{e}");
+        let e = refused(&with_contact(&format!(
+            "pair = \"rubber-rubber\"\nrestitution = 0.7\n{keys}"
+        )));
+        assert_eq!(e.key, "contact.restitution_rubber_rubber");
+        let e = refused(&with_contact(
+            "pair = \"rubber-rubber\"\nrestitution_aluminium_aluminium = 1.5",
+        ));
+        assert_eq!(e.key, "contact.restitution_aluminium_aluminium");
+        assert!(e.rule.contains("must be in"), "{e}");
     }
 }

@@ -320,5 +320,6 @@ fn rel(a: f64, b: f64) -> f64 {
 }
 
 mod impact;
+mod per_pair;
 mod settle;
 mod slide;
