@@ -353,6 +353,42 @@ fn known_shares_give_the_rules_verdicts_at_its_boundaries() {
     assert_eq!(std::fs::read(out.join("judge.json")).unwrap(), first);
 }
 
+/// A sweep without ensemble axes: every start is a case of its own (one
+/// member per speed), judged and scored on its own.
+#[test]
+fn without_an_ensemble_each_start_is_a_case_scored_on_its_own() {
+    let d = tmpdir("cases");
+    let (sweep, obs) = folder(&d, OBSERVATIONS, |_, l| l);
+    rewrite_manifest(
+        &sweep,
+        &SCENARIO.replace("ensemble = [\"initial.phi\"]\n", ""),
+    );
+    std::fs::remove_file(sweep.join("shares.csv")).unwrap();
+    let out = d.join("out");
+    let o = judge(&sweep, &obs, &out, &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let j: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("judge.json")).unwrap()).unwrap();
+    let scores = j["scores"].as_array().unwrap();
+    assert_eq!(scores.len(), MEMBERS);
+    let tally =
+        |a: u64, p: u64, x: u64| serde_json::json!({"agree": a, "partly": p, "disagree": x});
+    // The first start (centred at 20 rpm, on the threshold) and the last
+    // (in contact from 20 rpm, diverged at 20 rpm with rubber-rubber,
+    // forward whirl at 30), from `made`.
+    assert_eq!(scores[0]["case"], serde_json::json!(["initial.phi = 0"]));
+    assert_eq!(scores[0]["training"], tally(1, 0, 2));
+    assert_eq!(scores[0]["held_out"], tally(3, 0, 0));
+    assert_eq!(scores[7]["case"], serde_json::json!(["initial.phi = 0.7"]));
+    assert_eq!(scores[7]["training"], tally(2, 1, 0));
+    assert_eq!(scores[7]["held_out"], tally(0, 1, 2));
+    let md = std::fs::read_to_string(out.join("judge.md")).unwrap();
+    assert!(
+        md.contains("| training: rubber-Al, 10-30 rpm: centred [initial.phi = 0.7] | Fig. A | 10: 1/1; 20: 0/1; 30: 0/1 | partly (1 of 3 speeds) |\n"),
+        "{md}"
+    );
+}
+
 /// A sweep whose scenario gives no imbalance is judged with the one given
 /// on the command line, as if the scenario gave it.
 #[test]
@@ -466,6 +502,16 @@ fn rewrite_manifest(sweep: &Path, text: &str) {
 
 #[test]
 fn a_bad_sweep_folder_or_option_is_refused_naming_the_file_and_rule() {
+    #[cfg(unix)]
+    {
+        // A device is no observations file (and is never read).
+        let d = tmpdir("device");
+        let (sweep, _) = folder(&d, OBSERVATIONS, |_, l| l);
+        let o = judge(&sweep, Path::new("/dev/zero"), &d.join("out"), &[]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stderr(&o).contains("/dev/zero: a device"), "{}", stderr(&o));
+        assert!(!d.join("out").exists());
+    }
     let same = |_: usize, l: String| l;
     let nothing = |_: &Path, _: &Path| {};
     refused(
