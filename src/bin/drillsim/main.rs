@@ -3,15 +3,15 @@
 //! of their class ([`drillsim::exit::Exit`], listed in `--help`).
 
 mod args;
+mod help;
 
 use args::{Cli, Command};
-use clap::Parser;
 use drillsim::cli::{self, Failure};
 use drillsim::run::RunOptions;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    match try_main(Cli::parse()) {
+    match try_main(help::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
             if !f.msg.is_empty() {
