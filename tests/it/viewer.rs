@@ -11,7 +11,10 @@
 //! With `DRILLSIM_UPDATE_SHOTS=1` the viewer's screenshots are also written
 //! to `docs/screenshots/` (the pictures in the README); otherwise they stay
 //! in the test's temporary folder. If the viewer cannot start, the test fails
-//! saying why; it never skips.
+//! saying why; it never skips. The driver is set up by the test itself
+//! ([`crate::support::vulkan_driver`]: installed as root with `apt-get` when
+//! missing), and a viewer that reports it cannot render fails the test within
+//! seconds with the command that fixes it, not after [`TIMEOUT_S`].
 
 use crate::rerun_client::{free_port, venv};
 use crate::support::{drillsim, tmpdir};
@@ -90,6 +93,8 @@ fn palette_json() -> String {
 /// Runs `scenario` with a saved recording, opens it in the headless viewer,
 /// returns the script's report (and the folder of the screenshots).
 fn shoot(scenario: &Path, name: &str) -> (Value, PathBuf) {
+    // First the driver: without one the test fails here, at once, with the fix.
+    crate::support::vulkan_driver();
     let d = tmpdir(name);
     let o = drillsim()
         .current_dir(env!("CARGO_MANIFEST_DIR"))

@@ -18,6 +18,11 @@ view's width and height, "centre": [x, y] (fractions), "ring": [median distance 
 a fraction of the view's smaller side, share of the pixels within 15 % of
 that distance, how many of 8 sectors around the centre hold pixels]}}}]}. Exits non-zero saying why when
 the viewer does not start, does not listen or gives no picture in time.
+
+The viewer's own stderr goes to OUT_DIR/viewer-stderr.log, read while
+waiting: a viewer that says it has no graphics ("Failed to get render
+context", "No graphics adapter") fails the script at once with the fix,
+instead of after TIMEOUT_S.
 """
 import json, os, socket, sys, time
 
@@ -32,9 +37,34 @@ palette = json.loads(sys.argv[5])
 deadline = time.monotonic() + timeout
 
 
+FIX = "apt-get install -y mesa-vulkan-drivers (as root: Mesa's software Vulkan driver, lavapipe)"
+# What the viewer prints when it cannot render.
+NO_GRAPHICS = ("Failed to get render context", "No graphics adapter", "no suitable adapter")
+log_path = None
+
+
+def viewer_log():
+    try:
+        with open(log_path, errors="replace") as f:
+            return f.read()
+    except (OSError, TypeError):
+        return ""
+
+
 def fail(why):
-    print(f"viewer_shot: {why}", file=sys.stderr)
+    log = viewer_log()
+    tail = "\n".join(log.splitlines()[-30:])
+    print(f"viewer_shot: {why}" + (f"\nthe viewer's stderr ({log_path}), last lines:\n{tail}" if tail else ""),
+          file=sys.stderr)
     sys.exit(2)
+
+
+def check_viewer():
+    """Fails at once when the viewer has said it cannot render."""
+    log = viewer_log()
+    for marker in NO_GRAPHICS:
+        if marker in log:
+            fail(f"the viewer cannot render ({marker!r}): no usable Vulkan driver; fix: {FIX}")
 
 
 def views_of(path):
@@ -69,9 +99,10 @@ def wait_listening():
             socket.create_connection(("127.0.0.1", port), timeout=1).close()
             return
         except OSError:
+            check_viewer()
             time.sleep(0.2)
     fail(f"the viewer does not listen on port {port} after {timeout:.0f} s "
-         "(no Vulkan driver? apt-get install mesa-vulkan-drivers)")
+         f"(no Vulkan driver? {FIX})")
 
 
 def shot(client, path, view_id=None):
@@ -79,6 +110,7 @@ def shot(client, path, view_id=None):
     prev = None
     k = 0
     while time.monotonic() < deadline:
+        check_viewer()
         tmp = f"{path}.{k}.png"
         k += 1
         try:
@@ -136,10 +168,21 @@ def colours(path):
 
 views = views_of(rrd)
 os.makedirs(out, exist_ok=True)
-try:
-    client = ViewerClient.spawn(headless=True, port=port, hide_welcome_screen=True)
-except Exception as e:
-    fail(f"cannot spawn the Rerun viewer ({e}); is the wheel's `rerun` on PATH?")
+log_path = os.path.join(out, "viewer-stderr.log")
+# The viewer inherits fd 2: point it at the log while spawning.
+saved = os.dup(2)
+spawn_error = None
+with open(log_path, "wb") as log:
+    os.dup2(log.fileno(), 2)
+    try:
+        client = ViewerClient.spawn(headless=True, port=port, hide_welcome_screen=True)
+    except Exception as e:
+        spawn_error = e
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+if spawn_error is not None:
+    fail(f"cannot spawn the Rerun viewer ({spawn_error}); is the wheel's `rerun` on PATH?")
 try:
     wait_listening()
     rr.init("drillsim-shot", spawn=False)
