@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Wall time of the default ROM run with and without a Rerun recording, and the
-# recording's size (README, Performance). Not a test: numbers depend on the
+# recording's size (docs/performance.md). Not a test: numbers depend on the
 # machine and on what else runs. Usage: benches/rerun-overhead.sh [RUNS]
 set -euo pipefail
 cd "$(dirname "$0")/.."

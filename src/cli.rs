@@ -64,7 +64,7 @@ fn stop_on_signals(stop: crate::interrupt::Stop) -> Result<(), Failure> {
 pub fn load(path: &Path) -> Result<Scenario, Failure> {
     run::load(path).map_err(|e| {
         refused(format!(
-            "{e}\nhint: `drillsim check FILE` validates a scenario; see README.md for the schema"
+            "{e}\nhint: `drillsim check FILE` validates a scenario; see docs/scenarios.md for the schema"
         ))
     })
 }

@@ -1,5 +1,6 @@
 //! The exit codes of `drillsim`, by class: the one place that defines them
-//! (`--help` prints [`HELP`], README.md has the same table).
+//! (`--help` prints [`HELP`], docs/safety.md has the same table, checked by
+//! `tests/it/docs.rs`).
 //!
 //! | code | class |
 //! |---|---|
