@@ -4,6 +4,15 @@
 //! recordings read back with the real Rerun client and shown in its viewer,
 //! and the crate's layering.
 
+// The binary's own parser (its definitions and its help pages), so the docs
+// test parses what the docs show exactly as `drillsim` does.
+#[allow(dead_code)]
+#[path = "../../src/bin/drillsim/args.rs"]
+mod args;
+#[allow(dead_code)]
+#[path = "../../src/bin/drillsim/help.rs"]
+mod help;
+
 mod bifurcation;
 mod calibrate;
 mod cli;
@@ -11,6 +20,7 @@ mod contact_closed_forms;
 mod continuation;
 mod cross_validation;
 mod derivation;
+mod docs;
 mod exact3_grid;
 mod figures;
 mod fuzz_inputs;
