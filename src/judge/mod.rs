@@ -25,30 +25,6 @@ use serde::Serialize;
 use std::path::Path;
 use sweep_data::{Run, SweepData, IMBALANCE_KEY, PAIR_KEY};
 
-/// The long help of `drillsim judge` (`drillsim judge --help`).
-pub const HELP: &str = "Judge a finished sweep against the experiment's observations: the\n\
-share of each ensemble showing each observation at each speed, the\n\
-verdicts and the scores (training fit; held out: agree / partly /\n\
-disagree); writes judge.md (the table of docs/experiment.md) and\n\
-judge.json.\n\
-\n\
-Reads SWEEP_DIR/manifest.json (the scenario: its pair, imbalance and\n\
-ensemble axes), runs.csv and, if present, shares.csv (checked against\n\
-runs.csv); never through a link. The rule is the observations file's\n\
-`[rule]` (docs/observations.toml; docs/experiment.md, \"Judging\"): a\n\
-run shows an observation's last phase (centred: contact_fraction <=\n\
-in_contact_above; contact: above it; a whirl or bumping: in its\n\
-label) or its metric within sigma; a speed agrees when more than\n\
-agree_above of its members show it; an observation agrees at every\n\
-speed, disagrees at none, partly otherwise. Observations whose pair,\n\
-imbalance or speeds the sweep lacks are listed as not covered.\n\
-Nothing is written unless everything was read and judged. Exit codes\n\
-(`drillsim --help`): 2 a file, a folder or an option refused (the\n\
-message names the file, the key, the value and the rule), 3 an I/O\n\
-failure, 4 the output folder locked.\n\
-\n\
-Example: drillsim judge docs/experiment/sweep-predict-28g-run-up-rom docs/observations.toml --out out/judge-rom";
-
 /// How two imbalances may differ and be the same \[g\] (the lab's masses
 /// are given to 0.1 g).
 pub const IMBALANCE_TOLERANCE_G: f64 = 0.05;
