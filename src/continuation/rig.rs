@@ -346,6 +346,9 @@ impl Default for RigSettings {
     }
 }
 
+/// The largest scaled change of an unknown in one corrector iteration.
+const MAX_STEP: f64 = 0.5;
+
 /// The shooting problem: unknowns `u = (z, [T], p)`.
 struct Shooting<'a, F: RigFamily> {
     family: &'a F,
@@ -447,7 +450,15 @@ impl<F: RigFamily> Shooting<'_, F> {
                     rhs[k] -= tau[j] * (u[j] - pred[j]) / self.scale[j];
                 }
             }
-            let du = a.lu().solve(&rhs).ok_or("singular Jacobian")?;
+            let mut du = a.lu().solve(&rhs).ok_or("singular Jacobian")?;
+            // A damped step: no unknown moves by more than half its scale
+            // in one iteration (a seed from a run that has not settled, or
+            // a map across contact events, can ask for a step that leaves
+            // the basin: a period of the wrong sign, a disc in the wall).
+            let big = self.scaled_max(du.as_slice());
+            if big > MAX_STEP {
+                du *= MAX_STEP / big;
+            }
             for (ui, d) in u.iter_mut().zip(du.iter()) {
                 *ui += d;
             }
