@@ -49,6 +49,30 @@ pub fn request() {
     FLAG.store(true, Ordering::Relaxed);
 }
 
+/// Withdraws a stop request (set by [`request`] or a signal), so that the
+/// next run goes to its end: for library use, where one call is stopped and
+/// the process goes on (the Python binding turns a KeyboardInterrupt into a
+/// [`request`] and withdraws it once the stopped call has returned). The
+/// signal count of [`install`]'s handlers is not reset.
+///
+/// ```
+/// use drillsim::{interrupt, record::{Memory, Outcome}, run};
+/// let mut sc = run::rom_default_scenario();
+/// sc.duration = 0.2;
+/// interrupt::request();
+/// let mut stopped = Memory::default();
+/// run::run_into(&sc, &mut stopped).unwrap();
+/// assert!(matches!(stopped.outcome, Some(Outcome::Interrupted { .. })));
+/// interrupt::clear();
+/// let mut whole = Memory::default();
+/// run::run_into(&sc, &mut whole).unwrap();
+/// assert_eq!(whole.outcome, Some(Outcome::Completed));
+/// assert!(whole.samples.len() > stopped.samples.len());
+/// ```
+pub fn clear() {
+    FLAG.store(false, Ordering::Relaxed);
+}
+
 /// How the first signal stops the process.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stop {

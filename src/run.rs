@@ -31,6 +31,9 @@ use serde::Serialize;
 use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
 
+/// drillsim's version, as `summary.json` gives it (`drillsim_version`).
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
 /// What a run did.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RunReport {
@@ -437,7 +440,7 @@ pub fn run_to_dir(
         source: &sc.source,
         scenario_hash: sc.hash(),
         model: sc.model.name(),
-        drillsim_version: env!("CARGO_PKG_VERSION"),
+        drillsim_version: VERSION,
         run: &report,
         statistics: stats.clone(),
         settings: Settings::of(sc),
