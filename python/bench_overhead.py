@@ -12,13 +12,17 @@ $DRILLSIM_BIN, else `drillsim` on PATH). Each repeat runs, in turn:
 - py:     python -c 'ds.run(scenario)'           (NumPy arrays, no files)
 
 and times each child's wall clock and CPU (user + system, of the child
-alone: less sensitive to other load on the machine than the wall clock).
+alone: less sensitive to other load on the machine than the wall clock);
+the Python children also time their call alone (load + run, inside the
+process: what a notebook pays per run, without the interpreter's start and
+the import of numpy, which a session pays once).
 The order rotates from one repeat to the next; the medians are compared.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import resource
 import shutil
@@ -30,24 +34,30 @@ import time
 from pathlib import Path
 from typing import Dict, List, Optional, Tuple
 
+# The call's own wall and CPU time (scenario loaded and run, as the CLI
+# does in its process) on stdout, beside the process's as timed outside.
 PY_OUT = """
-import sys
+import json, sys, time
 import drillsim as ds
+w, c = time.perf_counter(), time.process_time()
 sc = ds.Scenario.load(sys.argv[2]) if sys.argv[2] else ds.Scenario.default()
 ds.run(sc, out=sys.argv[1])
+print(json.dumps([time.perf_counter() - w, time.process_time() - c]))
 """
 
 PY_MEM = """
-import sys
+import json, sys, time
 import drillsim as ds
+w, c = time.perf_counter(), time.process_time()
 sc = ds.Scenario.load(sys.argv[2]) if sys.argv[2] else ds.Scenario.default()
 r = ds.run(sc)
+print(json.dumps([time.perf_counter() - w, time.process_time() - c]))
 assert r.status == "completed" and len(r) > 0
 """
 
 
-def timed(cmd: List[str], cwd: Path) -> Tuple[float, float]:
-    """The child's wall time and CPU time [s]."""
+def timed(cmd: List[str], cwd: Path) -> Tuple[float, float, str]:
+    """The child's wall time and CPU time [s], and its stdout."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     done = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True)
@@ -56,7 +66,7 @@ def timed(cmd: List[str], cwd: Path) -> Tuple[float, float]:
     if done.returncode != 0:
         sys.exit(f"{cmd[:3]} failed ({done.returncode}): {done.stderr}")
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    return wall, cpu
+    return wall, cpu, done.stdout
 
 
 def main() -> None:
@@ -81,24 +91,34 @@ def main() -> None:
         names = list(commands(0))
         wall: Dict[str, List[float]] = {n: [] for n in names}
         cpu: Dict[str, List[float]] = {n: [] for n in names}
+        # The Python calls alone, timed inside the child.
+        calls = [f"{n} (call)" for n in names if n != "cli"]
+        wall.update({n: [] for n in calls})
+        cpu.update({n: [] for n in calls})
         for i in range(args.repeats):
             cmds = commands(i)
             order = names[i % len(names):] + names[: i % len(names)]
             for n in order:
-                w, c = timed(cmds[n], work)
+                w, c, out = timed(cmds[n], work)
                 wall[n].append(w)
                 cpu[n].append(c)
-                print(f"repeat {i + 1}/{args.repeats} {n:6}: wall {w:7.3f} s, cpu {c:7.3f} s", flush=True)
+                line = f"repeat {i + 1}/{args.repeats} {n:6}: wall {w:7.3f} s, cpu {c:7.3f} s"
+                if n != "cli":
+                    cw, cc = json.loads(out)
+                    wall[f"{n} (call)"].append(cw)
+                    cpu[f"{n} (call)"].append(cc)
+                    line += f" (the call: wall {cw:7.3f} s, cpu {cc:7.3f} s)"
+                print(line, flush=True)
         same: Optional[bool] = None
         if args.repeats:
             a = (work / "cli-0" / "samples.csv").read_bytes()
             same = a == (work / "py-0" / "samples.csv").read_bytes()
         print()
-        print(f"{'':8}{'wall median':>14}{'cpu median':>14}{'wall vs cli':>14}{'cpu vs cli':>14}")
+        print(f"{'':14}{'wall median':>14}{'cpu median':>14}{'wall vs cli':>14}{'cpu vs cli':>14}")
         base_w, base_c = statistics.median(wall["cli"]), statistics.median(cpu["cli"])
-        for n in names:
+        for n in names + calls:
             w, c = statistics.median(wall[n]), statistics.median(cpu[n])
-            print(f"{n:8}{w:12.3f} s{c:12.3f} s{100 * (w / base_w - 1):+13.1f}%{100 * (c / base_c - 1):+13.1f}%")
+            print(f"{n:14}{w:12.3f} s{c:12.3f} s{100 * (w / base_w - 1):+13.1f}%{100 * (c / base_c - 1):+13.1f}%")
         print(f"\n{args.repeats} repeats; samples.csv of cli and py-out identical: {same}")
     finally:
         shutil.rmtree(work, ignore_errors=True)
