@@ -461,6 +461,8 @@ fn run_job(
     if let Some(dir) = out {
         use drillsim::sink::guard;
         guard::check_folder(dir, &guard::RUN_FILES).map_err(io_err)?;
+        // Before the recording opens: a live one's fall-back file is in it.
+        guard::create_folder(dir).map_err(io_err)?;
     }
     let recording = open_recording(sc, rerun, out)?;
     let mut rec_sink = match &recording {
@@ -535,10 +537,20 @@ fn run_job(
     })
 }
 
+/// The `rerun=` argument: the CLI's `--rerun` words (`save=FILE`,
+/// `connect=URL`, ...), with `save:FILE` and `connect:URL` read as those.
 fn parse_rerun(py: Python<'_>, rerun: Option<&str>) -> PyResult<Option<RerunTarget>> {
     rerun
         .map(|s| {
-            s.parse::<RerunTarget>()
+            let cli = ["save", "connect"]
+                .iter()
+                .find_map(|m| {
+                    s.strip_prefix(m)?
+                        .strip_prefix(':')
+                        .map(|a| format!("{m}={a}"))
+                })
+                .unwrap_or_else(|| s.to_string());
+            cli.parse::<RerunTarget>()
                 .map_err(|e| argument_err(py, "rerun", s, &e))
         })
         .transpose()

@@ -7,6 +7,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import socket
 import subprocess
 import sys
 import textwrap
@@ -273,10 +274,25 @@ def test_to_pandas() -> None:
 
 
 def test_rerun_recording_saved(tmp_path: Path) -> None:
-    path = tmp_path / "r.rrd"
-    ds.run(ds.Scenario.from_text(ROM).replace(SHORT), rerun=f"save={path}")
-    assert path.exists() and path.stat().st_size > 1000
-    assert not list(tmp_path.glob("*.tmp"))
+    sc = ds.Scenario.from_text(ROM).replace(SHORT)
+    for i, arg in enumerate(("save:{}", "save={}")):  # the issue's spelling and the CLI's
+        path = tmp_path / f"r{i}.rrd"
+        r = ds.run(sc, rerun=arg.format(path))
+        assert path.stat().st_size > 1000 and r.warnings == []
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r0.rrd", "r1.rrd"]
+
+
+def test_rerun_live_without_a_viewer_falls_back_to_a_file(tmp_path: Path) -> None:
+    """connect: to a loopback port nobody listens on: as the CLI, the run
+    goes on, saves recording.rrd in its folder and says so."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    url = f"rerun+http://127.0.0.1:{port}/proxy"
+    r = ds.run(ds.Scenario.from_text(ROM).replace(SHORT), out=tmp_path / "run", rerun=f"connect:{url}")
+    assert r.status == "completed"
+    assert len(r.warnings) == 1 and f"no Rerun viewer at {url}" in r.warnings[0], r.warnings
+    assert (tmp_path / "run" / "recording.rrd").stat().st_size > 1000
 
 
 def vm_hwm_kib() -> int:
