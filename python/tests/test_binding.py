@@ -393,24 +393,31 @@ except KeyboardInterrupt as e:
     assert out.stdout.strip() == "interrupted"
 
 
-def test_model_reduce_continue(repo: Path, tmp_path: Path) -> None:
+def test_model_reduce_continue(cli: str, repo: Path, tmp_path: Path) -> None:
     urdf = ds.model()
     assert "<robot" in urdf
     (tmp_path / "lab.urdf").write_text(urdf)
-    red = ds.reduce(tmp_path / "lab.urdf", model="rom.exact3", speed_rpm=60.0)
+    red = ds.reduce(str(tmp_path / "lab.urdf"), model="rom.exact3", speed_rpm=60.0)
     sc = ds.Scenario.from_text(red.text)
     assert sc.model == "rom.exact3" and "K_r" in red.table
+    # `drillsim reduce` and `drillsim model`: the same scenario and URDF.
+    lab = str(tmp_path / "lab.urdf")
+    done = run_cli(cli, ["reduce", lab, "--speed-rpm", "60"], tmp_path)
+    assert done.returncode == 0 and done.stdout == red.text, done.stderr
+    assert run_cli(cli, ["model"], tmp_path).stdout == urdf
     with pytest.raises(ds.ScenarioError):
         ds.reduce(tmp_path / "lab.urdf", pair="steel-ice")
     with pytest.raises(ds.ScenarioError):
         ds.model(tmp_path / "missing.toml")
-    c = ds.continue_(
-        ds.Scenario.load(repo / "scenarios" / "continue-exact3-backward-whirl.toml"),
-        120.0,
-        out=tmp_path / "cont",
-        max_points=8,
-    )
-    assert len(c.branches) >= 2 and (tmp_path / "cont" / "branches.csv").exists()
+    scenario = repo / "scenarios" / "continue-exact3-backward-whirl.toml"
+    c = ds.continue_(ds.Scenario.load(scenario), 120.0, out=tmp_path / "cont", max_points=8)
+    assert len(c.branches) >= 2 and c.out == str(tmp_path / "cont")
+    args = ["continue", str(scenario), "--to", "120", "--max-points", "8", "--out", "cli"]
+    done = run_cli(cli, args, tmp_path)
+    assert done.returncode == 0, done.stderr
+    for name in ("branches.csv", "points.csv"):
+        assert (tmp_path / "cli" / name).read_text() == (tmp_path / "cont" / name).read_text(), name
+    assert c.branches.csv == (tmp_path / "cli" / "branches.csv").read_text()
     with pytest.raises(ds.ScenarioError):
         ds.calibrate(tmp_path / "missing.toml")
 
@@ -433,3 +440,60 @@ def test_the_docs_five_lines_run(repo: Path, tmp_path: Path) -> None:
     assert done.returncode == 0, done.stderr
     fraction, rho_max = (float(x) for x in done.stdout.split()[:2])
     assert 0.0 <= fraction <= 1.0 and rho_max > 0.0
+
+
+def test_calibrate_is_the_cli(cli: str, repo: Path, tmp_path: Path) -> None:
+    """A three-point calibration of a cheap two-segment rig: the Python
+    call writes the same calibrated rig as `drillsim calibrate`."""
+    rig = (repo / "models" / "lab-rig-nominal.toml").read_text()
+    assert "segments = 8 " in rig
+    (tmp_path / "rig.toml").write_text(rig.replace("segments = 8 ", "segments = 2 "))
+    (tmp_path / "orbit.toml").write_text(
+        textwrap.dedent(
+            f"""\
+            schema = 1
+            name = "orbit"
+            model = "rapier"
+            duration = 4.0
+            [rig]
+            urdf = "{repo}/models/lab-rig-nominal.urdf"
+            [contact]
+            law = "switch"
+            pair = "rubber-aluminium"
+            [drive]
+            speed_rpm = 40.0
+            [rapier]
+            dt = 1e-3
+            [output]
+            sample_rate = 100.0
+            transient = 2.0
+            """
+        )
+    )
+    (tmp_path / "spec.toml").write_text(
+        textwrap.dedent(
+            """\
+            name = "tiny"
+            rig = "rig.toml"
+            [[parameter]]
+            key = "imbalance.mass"
+            min = 0.01
+            max = 0.05
+            count = 3
+            [[observation]]
+            name = "orbit at 40 rpm"
+            scenario = "orbit.toml"
+            metric = "rho_mean"
+            target = 0.004
+            sigma = 0.001
+            """
+        )
+    )
+    spec = str(tmp_path / "spec.toml")  # named in the files' headers
+    done = run_cli(cli, ["calibrate", "--threads", "1", spec, "--out", str(tmp_path / "cli")], tmp_path)
+    assert done.returncode == 0, done.stderr
+    result = ds.calibrate(spec, out=tmp_path / "py", threads=2)
+    assert result["evaluations"] == 3 and result["name"] == "tiny"
+    assert result["parameters"][0]["value"] in (0.01, 0.03, 0.05)
+    for name in ("tiny-calibrated.toml", "tiny-calibrated.urdf"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
