@@ -7,12 +7,15 @@ import csv
 import io
 import json
 import os
-from typing import Any, Dict, List, Optional, Union
+from typing import TYPE_CHECKING, Any, Dict, List, Optional, Union
 
 import numpy as np
 from numpy.typing import NDArray
 
 from . import _drillsim
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -56,10 +59,13 @@ class Table:
         i = rows[0].index(name)
         return [r[i] for r in rows[1:]]
 
-    def to_pandas(self) -> Any:
-        """The table as ``pandas.read_csv`` reads the file."""
-        import pandas as pd
-
+    def to_pandas(self) -> "pandas.DataFrame":
+        """The table as ``pandas.read_csv`` reads the file (pandas must be
+        installed)."""
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover - depends on the venv
+            raise ImportError("Table.to_pandas() needs pandas: pip install pandas") from e
         return pd.read_csv(io.StringIO(self.csv))
 
     def __repr__(self) -> str:
