@@ -15,7 +15,23 @@ pub mod outputs;
 pub mod problem;
 pub mod rig;
 
-pub use problem::{continue_scenario, BranchRow, Request, SpecialRow, Study};
+pub use problem::{BranchRow, Request, SpecialRow, Study};
+
+/// Continues the branch through the scenario's end state: a ROM's
+/// ([`problem`]) or the multibody rig's ([`rig`]).
+///
+/// # Errors
+/// A model without continuation, a start that does not converge, a value
+/// the scenario's rules refuse.
+pub fn continue_scenario(
+    req: &Request,
+    progress: &mut dyn FnMut(f64, &str),
+) -> Result<Study, String> {
+    match req.scenario.model {
+        crate::scenario::ModelKind::Rapier => rig::rig_study(req, progress),
+        _ => problem::continue_rom(req, progress),
+    }
+}
 
 /// What `drillsim continue` prints: the branch's size, its special points
 /// and where the files are.

@@ -179,8 +179,9 @@ fn end_state<L: Lagrangian<N>, const N: usize>(
     Ok(Phase { q, v })
 }
 
-/// Continues the branch through the scenario's end state (see the module docs).
-pub fn continue_scenario(
+/// Continues the branch of a ROM scenario through its end state (see the
+/// module docs); the rig's is [`super::rig`]'s.
+pub(crate) fn continue_rom(
     req: &Request,
     progress: &mut dyn FnMut(f64, &str),
 ) -> Result<Study, String> {
@@ -194,7 +195,6 @@ pub fn continue_scenario(
             },
             progress,
         ),
-        ModelKind::Rapier => super::rig::rig_study(req, progress),
         _ => Err(unsupported(&req.scenario)),
     }
 }

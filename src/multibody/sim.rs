@@ -579,8 +579,7 @@ impl RigSim {
         }
     }
 
-    /// The index of the drive joint's rate in the multibody's generalized
-    /// velocities ([`crate::multibody::RigState::velocities`]).
+    /// The drive joint's rate's index in [`crate::multibody::RigState::velocities`].
     pub fn drive_dof(&self) -> usize {
         self.drive_dof
     }

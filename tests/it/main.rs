@@ -12,6 +12,9 @@ mod args;
 #[allow(dead_code)]
 #[path = "../../src/bin/drillsim/help.rs"]
 mod help;
+#[allow(dead_code)]
+#[path = "../../src/bin/drillsim/judge_args.rs"]
+mod judge_args;
 
 mod bifurcation;
 mod calibrate;

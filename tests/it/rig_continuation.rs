@@ -472,3 +472,63 @@ fn probe_e_threshold() {
         z = pt.z.clone();
     }
 }
+
+/// The rolling orbit's seed: the residual of the drive-frame map over
+/// periods near 2 pi / |Omega - w|.
+#[test]
+#[ignore]
+fn probe_orbit_seed() {
+    let env = |k: &str, d: f64| {
+        std::env::var(k)
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(d)
+    };
+    let rpm0 = env("PROBE_RPM", 130.0);
+    let dur = env("PROBE_DUR", 20.0);
+    let mut sc = probe_text(&format!("speed_rpm = {rpm0}"), 0.5, 1e-4, 1.0);
+    sc.duration = dur;
+    let mut m = Memory::default();
+    let rep = drillsim::run::run_into(&sc, &mut m).unwrap();
+    let state = rep.final_rig.unwrap();
+    let model = model_of(&sc);
+    let frame = DriveFrame::new(state.clone(), model.sim(1e-4).drive_dof());
+    let z0 = frame.reduce(&state);
+    let n = m.samples.len();
+    let tail = &m.samples[n - n / 10..];
+    let w = tail.iter().map(|s| s.whirl_rate).sum::<f64>() / tail.len() as f64;
+    let om = rpm(rpm0);
+    let t0 = 2.0 * PI / (om - w).abs();
+    let na = frame.angles();
+    eprintln!(
+        "w/Omega {:.4} T0 {t0:.5} dim {} angles {na}",
+        w / om,
+        frame.dim()
+    );
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    eprintln!(
+        "|angles| {:.4e} |rates| {:.4e}",
+        norm(&z0[..na]),
+        norm(&z0[na..])
+    );
+    for f in [0.9, 0.95, 0.98, 1.0, 1.02, 1.05, 1.1, 2.0] {
+        let t = t0 * f;
+        let steps = (t / 1e-4).round() as usize;
+        let (z1, _) =
+            drillsim::continuation::rig::flow(&model, &frame, &z0, steps, t / steps as f64, false)
+                .unwrap();
+        let d: Vec<f64> = z1.iter().zip(&z0).map(|(a, b)| a - b).collect();
+        // The largest components.
+        let mut idx: Vec<usize> = (0..d.len()).collect();
+        idx.sort_by(|&a, &b| d[b].abs().total_cmp(&d[a].abs()));
+        eprintln!(
+            "T x {f}: |d angles| {:.4e} |d rates| {:.4e} worst {:?}",
+            norm(&d[..na]),
+            norm(&d[na..]),
+            idx[..4]
+                .iter()
+                .map(|&i| (i, d[i], z0[i]))
+                .collect::<Vec<_>>()
+        );
+    }
+}
