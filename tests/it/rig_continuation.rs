@@ -36,6 +36,9 @@ fn model_of(sc: &Scenario) -> RigModel {
     }
 }
 
+/// The calibrated rig.
+const CALIBRATED: &str = "models/lab-rig-calibrated.urdf";
+
 /// Steps of the equilibria's map in the tests: 0.01 s at dt 1e-4.
 const STEPS: usize = 100;
 
@@ -182,6 +185,73 @@ fn upper_pairs(mu: &[(f64, f64)], t_map: f64) -> Vec<(f64, f64)> {
         .collect();
     v.sort_by(|a, b| a.0.total_cmp(&b.0));
     v
+}
+
+/// The forward slide on the wall at 64.82 rpm: a lossy (restitution 0.5)
+/// run-up lands on it and its end is the continuation's equilibrium (brute
+/// force), and it is the same state for an elastic contact: a steady slide
+/// does not move along the wall's normal, so the contact's damper, the only
+/// thing the restitution sets, does no work there (a limit case the map
+/// must honour to the corrector's tolerance).
+#[test]
+fn rig_forward_slide_is_the_lossy_runs_end_and_the_same_for_every_restitution() {
+    let ramp = "ramp = { from_rpm = 46.57, to_rpm = 64.82, duration = 8.0 }";
+    let sc = rig_text(ramp, 0.5, 1e-4, 1.0, CALIBRATED);
+    let held = rig_text("speed_rpm = 64.82", 0.5, 1e-4, 1.0, CALIBRATED);
+    let (model, frame, z0, samples) = seed(&sc, &held);
+    let tail = &samples[samples.len() - 200..];
+    let rho_run = mean(tail.iter().map(|s| s.rho));
+    let f_run = mean(tail.iter().map(|s| s.f_n));
+    assert!(
+        tail.iter().all(|s| s.f_n > 0.0),
+        "the run-up slides on the wall"
+    );
+    let lossy = one_point(&model, frame.clone(), &z0, STEPS);
+    let elastic = one_point(
+        &model_of(&rig_text("speed_rpm = 64.82", 1.0, 1e-4, 1.0, CALIBRATED)),
+        frame,
+        &lossy.z,
+        STEPS,
+    );
+    let st = lossy.observed.stats;
+    assert_eq!(st.contact_fraction, 1.0);
+    assert_eq!(st.stick_fraction, 0.0, "sliding");
+    assert!((st.whirl_ratio - 1.0).abs() < 1e-3, "synchronous: {st:?}");
+    assert!(
+        (st.rho_mean - rho_run).abs() < 1e-5,
+        "rho {} vs the run's {rho_run}",
+        st.rho_mean
+    );
+    let f = 0.5 * (lossy.observed.normal_min + lossy.observed.normal_max);
+    assert!(
+        (f - f_run).abs() < 0.01 * f_run,
+        "normal force {f} vs the run's {f_run}"
+    );
+    // The same state: the positions (the joints' angles) to 1e-5 of their
+    // size, rho to 1e-9 m; the rates (zero in a continuous relative
+    // equilibrium, a few 1e-6 rad/s in the step map's fixed point) within
+    // 1e-4 rad/s; the normal force within 0.5 %.
+    let na = frame_angles(&model);
+    let size = lossy.z[..na].iter().map(|a| a.abs()).fold(0.0, f64::max);
+    for (i, (a, b)) in lossy.z.iter().zip(&elastic.z).enumerate() {
+        let tol = if i < na { 1e-5 * size } else { 1e-4 };
+        assert!(
+            (a - b).abs() < tol,
+            "component {i}: {a} (e = 0.5) vs {b} (e = 1)"
+        );
+    }
+    assert!((lossy.observed.stats.rho_mean - elastic.observed.stats.rho_mean).abs() < 1e-9);
+    let fe = 0.5 * (elastic.observed.normal_min + elastic.observed.normal_max);
+    assert!(
+        (fe - f).abs() < 5e-3 * f,
+        "normal force {fe} (e = 1) vs {f} (e = 0.5)"
+    );
+}
+
+/// The number of joint-angle components of the rig's drive-frame state.
+fn frame_angles(model: &RigModel) -> usize {
+    let sim = model.sim(model.settings.dt);
+    DriveFrame::new(sim.state(), sim.drive_dof()).angles()
 }
 
 /// The lateral mode seen from the drive: the undamped rig's synchronous
@@ -399,6 +469,12 @@ fn probe_wall() {
 
 fn probe_text(drive: &str, e: f64, dt: f64, imp: f64) -> Scenario {
     let urdf = std::env::var("PROBE_URDF").unwrap_or("models/lab-rig-calibrated.urdf".into());
+    rig_text(drive, e, dt, imp, &urdf)
+}
+
+/// The calibrated rig (28 g, rubber-aluminium) of `urdf` under `drive`
+/// with restitution `e`, 20 s.
+fn rig_text(drive: &str, e: f64, dt: f64, imp: f64, urdf: &str) -> Scenario {
     let text = format!(
         "schema = 1\nname = \"probe\"\nmodel = \"rapier\"\nduration = 20.0\n\
          [rig]\nurdf = \"{urdf}\"\nm_b = 0.028\n\
