@@ -5,4 +5,6 @@ fn main() {
     print!("{}", drillsim::bench::rapier::report(&costs, &impacts));
     let acc = drillsim::bench::rapier::accuracy_suite();
     print!("{}", drillsim::bench::rapier::accuracy_report(&acc));
+    let c = drillsim::bench::continuation::rig_continuation_suite(3, 20);
+    print!("{}", drillsim::bench::continuation::rig_line(&c));
 }

@@ -413,6 +413,8 @@ pub fn bench(
             "{}",
             bench::rapier::accuracy_report(&bench::rapier::accuracy_suite())
         );
+        let c = bench::continuation::rig_continuation_suite(reps.clamp(1, 3), 20);
+        print!("{}", bench::continuation::rig_line(&c));
     }
     if engine != "rapier" {
         print!(

@@ -1,4 +1,9 @@
-//! The rig's steady states by shooting on the engine's step map.
+//! The rig's steady states by shooting on the engine's step map, against
+//! brute force, the Jeffcott rotor's closed forms and a limit case. The two
+//! ignored functions at the end are measurements, not tests: they print the
+//! numbers of docs/continuation.md's dt-convergence table
+//! (`probe_e_threshold`) and the rolling orbit's residual
+//! (`probe_orbit_seed`); run them with `--ignored --nocapture`.
 
 use drillsim::continuation::rig::{continue_rig, DriveFrame, RigKind, RigModel, RigSettings};
 use drillsim::model::drive::{rpm, Drive};
@@ -312,161 +317,6 @@ fn rig_whirl_multipliers_turn_at_the_free_vibration_shifted_by_the_drive() {
     );
 }
 
-#[test]
-#[ignore]
-fn probe_branch() {
-    let e: f64 = std::env::var("PROBE_E")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(1.0);
-    let extra = if e < 1.0 {
-        format!("restitution = {e}")
-    } else {
-        String::new()
-    };
-    let p0: f64 = std::env::var("PROBE_P0")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(37.5);
-    let sc = scenario(p0, &extra);
-    let mut m = Memory::default();
-    let rep = drillsim::run::run_into(&sc, &mut m).unwrap();
-    let state = rep.final_rig.unwrap();
-    let model = model_of(&sc);
-    let drive_dof = model.sim(1e-4).drive_dof();
-    let frame = DriveFrame::new(state.clone(), drive_dof);
-    let z0 = frame.reduce(&state);
-    let fam = move |p: f64| -> Result<RigModel, String> { Ok(model_of(&try_scenario(p, &extra)?)) };
-    let set = RigSettings {
-        max_points: 60,
-        p_range: (30.0, 150.0),
-        ..RigSettings::default()
-    };
-    let t = std::time::Instant::now();
-    let br = continue_rig(
-        &fam,
-        frame,
-        RigKind::Equilibrium { steps: 500 },
-        &z0,
-        0.0,
-        p0,
-        &set,
-        &mut |p, s| eprintln!("{p:.3}: {s}"),
-    )
-    .unwrap();
-    eprintln!(
-        "{} points {:.1} s, end {}",
-        br.points.len(),
-        t.elapsed().as_secs_f64(),
-        br.end
-    );
-    for pt in &br.points {
-        eprintln!(
-            "{:.3} N {:.3}..{:.3} gap {:.3e} mu {:?}",
-            pt.p,
-            pt.observed.normal_min,
-            pt.observed.normal_max,
-            pt.observed.gap_min,
-            &pt.multipliers[..2]
-        );
-    }
-}
-
-fn try_ramp(from: f64, to: f64, extra: &str) -> Result<Scenario, String> {
-    let text = format!(
-        "schema = 1\nname = \"probe\"\nmodel = \"rapier\"\nduration = 20.0\n\
-         [rig]\nurdf = \"models/lab-rig-calibrated.urdf\"\nm_b = 0.028\n\
-         [contact]\nlaw = \"switch\"\npair = \"rubber-aluminium\"\n{extra}\n\
-         [drive]\nramp = {{ from_rpm = {from}, to_rpm = {to}, duration = 8.0 }}\n\
-         [rapier]\ndt = 1e-4\nspring_implicitness = 1.0\n\
-         [output]\nsample_rate = 100.0\n"
-    );
-    drillsim::run::load_text(&text, "<probe>", "probe").map_err(|e| e.to_string())
-}
-
-/// PROBE_E (seed restitution), PROBE_RPM (seed speed), PROBE_PARAM
-/// ("rpm" or "e"), PROBE_TO (the other end).
-#[test]
-#[ignore]
-fn probe_wall() {
-    let env = |k: &str, d: f64| {
-        std::env::var(k)
-            .ok()
-            .and_then(|s| s.parse().ok())
-            .unwrap_or(d)
-    };
-    let e = env("PROBE_E", 0.5);
-    let rpm0 = env("PROBE_RPM", 64.82);
-    let to = env("PROBE_TO", 1.0);
-    let by_e = std::env::var("PROBE_PARAM")
-        .map(|s| s == "e")
-        .unwrap_or(true);
-    let sc = try_ramp(46.57, rpm0, &format!("restitution = {e}")).unwrap();
-    let mut m = Memory::default();
-    let rep = drillsim::run::run_into(&sc, &mut m).unwrap();
-    let n = m.samples.len();
-    let tail = &m.samples[n - n / 10..];
-    let w = tail.iter().map(|s| s.whirl_rate).sum::<f64>() / tail.len() as f64 / rpm(rpm0);
-    let c = tail.iter().filter(|s| s.f_n > 0.0).count() as f64 / tail.len() as f64;
-    eprintln!(
-        "seed run: whirl ratio {w:.3} contact {c:.2} rho {:.3} mm",
-        tail[0].rho * 1e3
-    );
-    let state = rep.final_rig.unwrap();
-    let model = model_of(&scenario(rpm0, &format!("restitution = {e}")));
-    let frame = DriveFrame::new(state.clone(), model.sim(1e-4).drive_dof());
-    let z0 = frame.reduce(&state);
-    let (p0, lo, hi) = if by_e {
-        (e, e.min(to), e.max(to))
-    } else {
-        (rpm0, rpm0.min(to), rpm0.max(to))
-    };
-    let fam = move |p: f64| -> Result<RigModel, String> {
-        if by_e {
-            Ok(model_of(&try_scenario(
-                rpm0,
-                &format!("restitution = {p}"),
-            )?))
-        } else {
-            Ok(model_of(&try_scenario(p, &format!("restitution = {e}"))?))
-        }
-    };
-    let set = RigSettings {
-        max_points: 40,
-        p_range: (lo, hi),
-        direction: (to - p0).signum(),
-        ..RigSettings::default()
-    };
-    let t = std::time::Instant::now();
-    let br = continue_rig(
-        &fam,
-        frame,
-        RigKind::Equilibrium { steps: 500 },
-        &z0,
-        0.0,
-        p0,
-        &set,
-        &mut |p, s| eprintln!("{p:.4}: {s}"),
-    )
-    .unwrap();
-    eprintln!(
-        "{} points {:.1} s, end {}",
-        br.points.len(),
-        t.elapsed().as_secs_f64(),
-        br.end
-    );
-    for pt in &br.points {
-        eprintln!(
-            "{:.4} N {:.3}..{:.3} gap {:.3e} mu {:?}",
-            pt.p,
-            pt.observed.normal_min,
-            pt.observed.normal_max,
-            pt.observed.gap_min,
-            &pt.multipliers[..4]
-        );
-    }
-}
-
 fn probe_text(drive: &str, e: f64, dt: f64, imp: f64) -> Scenario {
     let urdf = std::env::var("PROBE_URDF").unwrap_or("models/lab-rig-calibrated.urdf".into());
     rig_text(drive, e, dt, imp, &urdf)
@@ -486,8 +336,10 @@ fn rig_text(drive: &str, e: f64, dt: f64, imp: f64, urdf: &str) -> Scenario {
     drillsim::run::load_text(&text, "<probe>", "probe").unwrap()
 }
 
-/// The slide's largest multiplier over restitutions PROBE_ES at PROBE_RPM,
-/// PROBE_DT, PROBE_IMPL (the seed: a run-up at e = 0.5).
+/// Measurement (docs/continuation.md's table): the slide's multipliers
+/// over the restitutions PROBE_ES (default 0.9,0.98,0.99,0.995,1.0) at
+/// PROBE_RPM, PROBE_DT, PROBE_IMPL, PROBE_URDF (the seed: a run-up at
+/// restitution 0.5).
 #[test]
 #[ignore]
 fn probe_e_threshold() {
