@@ -20,7 +20,7 @@
 use super::problem::{Request, Study};
 use crate::plot::bifurcation::{draw, pieces, BifurcationPlan};
 use crate::sink::atomic::write_atomic;
-use crate::sink::csv::csv_field;
+use crate::sink::csv::{csv_field, csv_fields};
 use crate::sink::guard::{self, FolderLock, LockError, TargetError};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -147,28 +147,6 @@ pub fn manifest(req: &Request, study: &Study) -> serde_json::Value {
         })).collect::<Vec<_>>(),
         "special": study.special,
     })
-}
-
-/// Splits one CSV line into fields (double-quoted fields may hold commas
-/// and doubled quotes, as [`csv_field`] writes them).
-fn csv_fields(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut field = String::new();
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                field.push('"');
-                chars.next();
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => out.push(std::mem::take(&mut field)),
-            _ => field.push(c),
-        }
-    }
-    out.push(field);
-    out
 }
 
 /// The dots of a sweep folder's `runs.csv` behind the branches: each

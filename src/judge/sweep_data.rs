@@ -9,6 +9,8 @@ use crate::exit::Exit;
 use std::collections::BTreeMap;
 use std::path::Path;
 
+use crate::sink::csv::csv_fields;
+
 /// The sweep key of the friction pair.
 pub const PAIR_KEY: &str = "contact.pair";
 /// The sweep key of the unbalanced mass \[kg\].
@@ -79,27 +81,6 @@ fn read(path: &Path, what: &str) -> Result<String, Error> {
             path.display()
         ))
     })
-}
-
-/// The fields of one CSV line (quotes as `runs.csv` writes them).
-pub fn csv_fields(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut field = String::new();
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                field.push('"');
-                chars.next();
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => out.push(std::mem::take(&mut field)),
-            _ => field.push(c),
-        }
-    }
-    out.push(field);
-    out
 }
 
 fn table_value<'a>(doc: &'a toml::Table, key: &str) -> Option<&'a toml::Value> {

@@ -15,6 +15,29 @@ pub fn csv_field(s: &str) -> String {
     }
 }
 
+/// Splits one CSV line into fields (double-quoted fields may hold commas
+/// and doubled quotes, as [`csv_field`] writes them): the reader of the
+/// tables drillsim writes (`branches.csv`, `runs.csv`).
+pub fn csv_fields(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut field = String::new();
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                field.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => out.push(std::mem::take(&mut field)),
+            _ => field.push(c),
+        }
+    }
+    out.push(field);
+    out
+}
+
 /// Streams samples to a CSV file (committed on `finish`, also after a divergence).
 pub struct CsvSink {
     file: AtomicFile,
