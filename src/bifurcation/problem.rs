@@ -199,6 +199,16 @@ pub(crate) fn continue_rom(
     }
 }
 
+/// The start of a request: the scenario held at its final speed (what
+/// every branch point varies) and the parameter's value in the scenario.
+pub(crate) fn held_start(req: &Request) -> Result<(Scenario, f64), String> {
+    let base = &req.scenario;
+    let rpm_end = param_value(base, SPEED_KEY)?;
+    let p0 = param_value(base, &req.key)?;
+    let held = scenario_with(base, SPEED_KEY, rpm_end).map_err(|e| e.to_string())?;
+    Ok((held, p0))
+}
+
 fn study<L: Lagrangian<N> + Copy, const N: usize>(
     req: &Request,
     model: impl Fn(&Scenario) -> L + Copy,
@@ -206,9 +216,7 @@ fn study<L: Lagrangian<N> + Copy, const N: usize>(
 ) -> Result<Study, String> {
     let base = &req.scenario;
     let key = req.key.as_str();
-    let rpm_end = param_value(base, SPEED_KEY)?;
-    let p0 = param_value(base, key)?;
-    let held = scenario_with(base, SPEED_KEY, rpm_end).map_err(|e| e.to_string())?;
+    let (held, p0) = held_start(req)?;
     for p in [p0, req.to] {
         if key != SPEED_KEY {
             scenario_with(&held, key, p).map_err(|e| format!("--to: {e}"))?;

@@ -7,13 +7,13 @@
 //! all, and as a periodic orbit whose period is that of the whirl seen from
 //! the drive when it whirls backward.
 
-use super::problem::{param_value, BranchRow, Request, SpecialRow, Study};
+use super::problem::{held_start, BranchRow, Request, SpecialRow, Study};
 use crate::continuation::rig::{
     continue_rig, DriveFrame, RigBranch, RigKind, RigModel, RigSettings, RigSteady,
 };
-use crate::model::drive::{rpm, Drive};
+use crate::model::drive::Drive;
 use crate::record::{Memory, Outcome};
-use crate::scenario::{Scenario, SPEED_KEY};
+use crate::scenario::Scenario;
 use crate::sweep::grid::scenario_with;
 use std::sync::Mutex;
 
@@ -77,9 +77,7 @@ pub(crate) fn rig_study(
 ) -> Result<Study, String> {
     let base = &req.scenario;
     let key = req.key.as_str();
-    let rpm_end = param_value(base, SPEED_KEY)?;
-    let p0 = param_value(base, key)?;
-    let held = scenario_with(base, SPEED_KEY, rpm_end).map_err(|e| e.to_string())?;
+    let (held, p0) = held_start(req)?;
     let fam = Family {
         held: &held,
         key,
@@ -105,9 +103,9 @@ pub(crate) fn rig_study(
     let n = mem.samples.len();
     let tail = &mem.samples[n - (n / 10).max(1)..];
     let w = tail.iter().map(|s| s.whirl_rate).sum::<f64>() / tail.len() as f64;
-    let omega = rpm(rpm_end);
     let (kind, t0) = if w < 0.0 {
-        let t = std::f64::consts::TAU / (omega - w).abs();
+        // The held drive's speed: the scenario's final one.
+        let t = std::f64::consts::TAU / (model.omega - w).abs();
         let steps = (t / model.settings.dt).round().max(8.0) as usize;
         (RigKind::Orbit { steps }, t)
     } else {
