@@ -537,12 +537,7 @@ pub fn continuation(
         )));
     }
     let dir = out.unwrap_or_else(|| PathBuf::from("out/continue").join(&sc.name));
-    let settings = crate::continuation::branch::Settings {
-        max_points,
-        ds_max,
-        ds: ds_max.min(0.02),
-        ..Default::default()
-    };
+    let settings = crate::continuation::branch::Settings::limited(max_points, ds_max);
     let req = bifurcation::Request {
         scenario: sc,
         key: param.to_string(),

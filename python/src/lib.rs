@@ -12,11 +12,10 @@
 //! partial result attached, and the request is withdrawn.
 
 use drillsim::record::{Outcome, Sample, Sink, Tee};
-use drillsim::run::{self as dsrun, Summary};
+use drillsim::run as dsrun;
 use drillsim::scenario::{Scenario, ScenarioError as LibScenarioError};
 use drillsim::sink::rerun::target::RerunTarget;
 use drillsim::sink::rerun::Recording;
-use drillsim::sink::summary::SummaryAccumulator;
 use numpy::IntoPyArray;
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -493,10 +492,7 @@ fn run_job(
             json
         }
         None => {
-            let mut acc = SummaryAccumulator::new(sc.transient).conservation(
-                dsrun::energy_not_conserved(sc),
-                dsrun::contact_dissipates(sc),
-            );
+            let mut acc = dsrun::summary_accumulator(sc);
             let report = {
                 let mut tee = Tee::new();
                 tee.push(&mut columns);
@@ -506,18 +502,7 @@ fn run_job(
                 }
                 dsrun::run_into(sc, &mut tee).map_err(io_err)?
             };
-            let stats = acc.statistics();
-            let summary = Summary {
-                scenario: &sc.name,
-                source: &sc.source,
-                scenario_hash: sc.hash(),
-                model: sc.model.name(),
-                drillsim_version: dsrun::VERSION,
-                run: &report,
-                statistics: stats,
-                settings: dsrun::Settings::of(sc),
-            };
-            let json = serde_json::to_string_pretty(&summary).map_err(io_err)?;
+            let json = dsrun::summary_json(sc, &report, acc.statistics()).map_err(io_err)?;
             if let Some(r) = rec_sink.as_mut() {
                 r.summary(&json).map_err(io_err)?;
             }
@@ -923,12 +908,7 @@ fn continue_(
         ));
     }
     let dir = out.unwrap_or_else(|| PathBuf::from("out/continue").join(&sc.name));
-    let settings = drillsim::continuation::branch::Settings {
-        max_points,
-        ds_max,
-        ds: ds_max.min(0.02),
-        ..Default::default()
-    };
+    let settings = drillsim::continuation::branch::Settings::limited(max_points, ds_max);
     let req = bifurcation::Request {
         scenario: sc,
         key: param.to_string(),

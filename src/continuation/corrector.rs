@@ -46,6 +46,20 @@ impl Default for Settings {
     }
 }
 
+impl Settings {
+    /// The defaults within a user's limits (`drillsim continue
+    /// --max-points --ds-max`): the first step no larger than the largest.
+    pub fn limited(max_points: usize, ds_max: f64) -> Self {
+        let d = Settings::default();
+        Settings {
+            max_points,
+            ds_max,
+            ds: ds_max.min(d.ds),
+            ..d
+        }
+    }
+}
+
 /// One point of a branch.
 #[derive(Debug, Clone)]
 pub struct Point<M> {

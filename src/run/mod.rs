@@ -25,29 +25,17 @@ use crate::scenario::{self, ModelKind, Parsed, Scenario, ScenarioError};
 use crate::sink::csv::CsvSink;
 use crate::sink::frames::FramesCsvSink;
 use crate::sink::rerun::Recording;
-use crate::sink::summary::{Statistics, SummaryAccumulator};
+use crate::sink::summary::Statistics;
 use crate::sink::write_atomic;
-use serde::Serialize;
 use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
 
-/// drillsim's version, as `summary.json` gives it (`drillsim_version`).
-pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+mod summary;
 
-/// What a run did.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct RunReport {
-    /// How it ended.
-    pub outcome: Outcome,
-    /// Integrator statistics.
-    pub stats: RunStats,
-    /// Wall-clock time of the integration \[s\].
-    pub wall_time: f64,
-    /// The multibody's final state (rig runs that completed), from which a
-    /// quasi-static sweep goes on.
-    #[serde(skip)]
-    pub final_rig: Option<crate::multibody::RigState>,
-}
+pub use summary::{
+    contact_dissipates, drive_json, energy_not_conserved, integrator_json, summary_accumulator,
+    summary_json, RunReport, Settings, Summary, VERSION,
+};
 
 /// How still the rig's rotor must be at its start at rest: it moves less
 /// than this over 0.2 s of relaxation \[m\] ([`RigSim::settle_at_rest`]).
@@ -55,11 +43,11 @@ const SETTLED: f64 = 1e-7;
 
 /// The embedded lab-rig URDF (`models/lab-rig-nominal.urdf`), used when a scenario
 /// names that file and it is not on disk (an installed binary).
-pub const LAB_RIG_URDF: &str = include_str!("../models/lab-rig-nominal.urdf");
+pub const LAB_RIG_URDF: &str = include_str!("../../models/lab-rig-nominal.urdf");
 
 /// The embedded calibrated lab rig (`models/lab-rig-calibrated.urdf`, the
 /// rig of the default and the experiment scenarios), likewise.
-pub const LAB_RIG_CALIBRATED_URDF: &str = include_str!("../models/lab-rig-calibrated.urdf");
+pub const LAB_RIG_CALIBRATED_URDF: &str = include_str!("../../models/lab-rig-calibrated.urdf");
 
 /// The URDF files built in, by the path scenarios name them with.
 const EMBEDDED_URDF: [(&str, &str); 2] = [
@@ -277,141 +265,6 @@ pub fn run_into(sc: &Scenario, sink: &mut dyn Sink) -> std::io::Result<RunReport
     })
 }
 
-/// The content of `summary.json`.
-#[derive(Debug, Clone, Serialize)]
-pub struct Summary<'a> {
-    /// Scenario name.
-    pub scenario: &'a str,
-    /// Scenario source file.
-    pub source: &'a str,
-    /// FNV-1a hash of the scenario text.
-    pub scenario_hash: String,
-    /// Model name.
-    pub model: &'static str,
-    /// drillsim version.
-    pub drillsim_version: &'static str,
-    /// How the run went.
-    pub run: &'a RunReport,
-    /// Statistics after the transient.
-    pub statistics: Option<Statistics>,
-    /// The settings the run used.
-    pub settings: Settings,
-}
-
-/// The settings echoed into the summary.
-#[derive(Debug, Clone, Serialize)]
-pub struct Settings {
-    /// Lumped parameters.
-    pub params: crate::model::params::RomParams,
-    /// Contact law.
-    pub contact: crate::model::contact::ContactLaw,
-    /// Drive: `{"kind": "torque", "torque": N m}` or `{"kind": "speed",
-    /// "omega0": rad/s, "omega1": rad/s, "ramp_time": s}`.
-    pub drive: serde_json::Value,
-    /// Integrator: `{"engine": "rom", "method": "dop853", "rtol", "atol",
-    /// "max_step": s, "locate_events"}` (`"rk4"` with `"dt"`), or the rig's
-    /// `{"engine": "rapier", "dt": s, ...RapierSettings, "rig": source}`.
-    pub integrator: serde_json::Value,
-    /// Simulated time \[s\].
-    pub duration: f64,
-    /// Samples per second.
-    pub sample_rate: f64,
-    /// Start of the statistics window \[s\].
-    pub transient: f64,
-}
-
-impl Settings {
-    /// The settings of a scenario.
-    pub fn of(sc: &Scenario) -> Self {
-        Settings {
-            params: sc.params,
-            contact: sc.law,
-            drive: drive_json(&sc.drive),
-            integrator: integrator_json(sc),
-            duration: sc.duration,
-            sample_rate: sc.sample_rate,
-            transient: sc.transient,
-        }
-    }
-}
-
-/// The drive as JSON (see [`Settings::drive`]).
-pub fn drive_json(d: &crate::model::drive::Drive) -> serde_json::Value {
-    use crate::model::drive::Drive;
-    match *d {
-        Drive::Torque(t) => serde_json::json!({"kind": "torque", "torque": t}),
-        Drive::Motor {
-            stall_torque,
-            no_load_speed,
-        } => {
-            serde_json::json!({"kind": "motor", "stall_torque": stall_torque, "no_load_speed": no_load_speed})
-        }
-        Drive::Speed {
-            omega0,
-            omega1,
-            ramp_time,
-        } => {
-            serde_json::json!({"kind": "speed", "omega0": omega0, "omega1": omega1, "ramp_time": ramp_time})
-        }
-    }
-}
-
-/// The integrator as JSON (see [`Settings::integrator`]).
-pub fn integrator_json(sc: &Scenario) -> serde_json::Value {
-    use crate::rom::simulate::Method;
-    match &sc.rig {
-        Some(r) => {
-            let mut v = serde_json::to_value(r.settings).unwrap_or_default();
-            if let Some(o) = v.as_object_mut() {
-                o.insert("engine".into(), "rapier".into());
-                o.insert("rig".into(), r.source.clone().into());
-            }
-            v
-        }
-        None => {
-            let le = sc.integrator.locate_events;
-            match sc.integrator.method {
-                Method::Dop853 {
-                    rtol,
-                    atol,
-                    max_step,
-                } => {
-                    serde_json::json!({"engine": "rom", "method": "dop853", "rtol": rtol, "atol": atol, "max_step": max_step, "locate_events": le})
-                }
-                Method::Rk4 { dt } => {
-                    serde_json::json!({"engine": "rom", "method": "rk4", "dt": dt, "locate_events": le})
-                }
-            }
-        }
-    }
-}
-
-/// Why a scenario does not conserve mechanical energy (`None`: it does,
-/// unless its contact dissipates and the run touches the shell, see
-/// [`contact_dissipates`]).
-pub fn energy_not_conserved(sc: &Scenario) -> Option<String> {
-    use crate::model::drive::Drive;
-    let p = &sc.params;
-    if sc.model == ModelKind::Rapier {
-        return Some("the multibody engine (Rapier's implicit solver) dissipates by design".into());
-    }
-    match sc.drive {
-        Drive::Speed { .. } => return Some("a speed drive does work on the stator".into()),
-        Drive::Torque(t) if t != 0.0 => return Some("the drive torque does work".into()),
-        Drive::Motor { .. } => return Some("the motor does work".into()),
-        Drive::Torque(_) => {}
-    }
-    if p.c_r != 0.0 || p.c_t != 0.0 || p.c_tor != 0.0 {
-        return Some("viscous damping (rig.c_r, c_t, c_tor)".into());
-    }
-    None
-}
-
-/// Whether contact with the shell dissipates (friction or contact damping).
-pub fn contact_dissipates(sc: &Scenario) -> bool {
-    sc.law.c_p != 0.0 || sc.law.friction.max_coefficient() != 0.0
-}
-
 /// Runs a scenario and writes `samples.csv` and `summary.json` into `dir`.
 pub fn run_to_dir(
     sc: &Scenario,
@@ -422,8 +275,7 @@ pub fn run_to_dir(
     crate::sink::guard::create_folder(dir)?;
     let mut csv = CsvSink::create(&dir.join("samples.csv"))?;
     let mut frames = FramesCsvSink::new(&dir.join("frames.csv"));
-    let mut acc = SummaryAccumulator::new(sc.transient)
-        .conservation(energy_not_conserved(sc), contact_dissipates(sc));
+    let mut acc = summary_accumulator(sc);
     let report = {
         let mut tee = Tee::new();
         tee.push(&mut csv);
@@ -435,20 +287,10 @@ pub fn run_to_dir(
         run_into(sc, &mut tee)?
     };
     let stats = acc.statistics();
-    let summary = Summary {
-        scenario: &sc.name,
-        source: &sc.source,
-        scenario_hash: sc.hash(),
-        model: sc.model.name(),
-        drillsim_version: VERSION,
-        run: &report,
-        statistics: stats.clone(),
-        settings: Settings::of(sc),
-    };
-    let json = serde_json::to_vec_pretty(&summary).map_err(std::io::Error::other)?;
-    write_atomic(&dir.join("summary.json"), &json)?;
+    let json = summary_json(sc, &report, stats.clone()).map_err(std::io::Error::other)?;
+    write_atomic(&dir.join("summary.json"), json.as_bytes())?;
     if let Some(e) = extra {
-        e.summary(std::str::from_utf8(&json).map_err(std::io::Error::other)?)?;
+        e.summary(&json)?;
     }
     Ok((report, stats))
 }
