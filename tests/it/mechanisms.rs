@@ -379,13 +379,12 @@ sample_rate = 100.0
     );
 }
 
-#[test]
-fn a_contact_restitution_gives_that_rebound() {
-    // A rotor without springs (K_r, K_t -> 0) thrown at the wall: the linear
-    // spring-dashpot contact returns e times the impact speed.
-    for e in [0.6, 0.87] {
-        let text = format!(
-            r#"schema = 1
+/// A rotor without springs (K_r, K_t -> 0, no imbalance, no drive) with
+/// the `[contact]` table `contact`, thrown radially at the wall at
+/// 0.2 m/s: its rebound speed over the impact speed (it must touch).
+pub(crate) fn thrown_rotor_rebound(contact: &str) -> f64 {
+    let text = format!(
+        r#"schema = 1
 model = "rom.exact4"
 duration = 0.03
 [rig]
@@ -395,10 +394,7 @@ rho0 = 0.0
 k_r = 1e-9
 k_t = 1e-9
 [contact]
-law = "switch"
-mu_s = 0.0
-mu_k = 0.0
-restitution = {e}
+{contact}
 [drive]
 torque = 0.0
 [initial]
@@ -410,20 +406,27 @@ atol = 1e-13
 [output]
 sample_rate = 10000.0
 "#
-        );
-        let sc =
-            drillsim::run::load_text(&text, "<test>", "test").unwrap_or_else(|e| panic!("{e}"));
-        let mut m = Memory::default();
-        drillsim::run::run_into(&sc, &mut m).expect("run");
-        let touched = m.samples.iter().any(|s| s.f_n > 0.0);
-        let back = m.samples.last().expect("samples").rho_dot;
-        eprintln!(
-            "restitution {e}: rebound {:.5} m/s from 0.2 m/s ({:.5})",
-            back,
-            -back / 0.2
-        );
-        assert!(touched);
-        assert!((-back / 0.2 - e).abs() < 2e-3, "{back}");
+    );
+    let sc = drillsim::run::load_text(&text, "<test>", "test").unwrap_or_else(|e| panic!("{e}"));
+    let mut m = Memory::default();
+    drillsim::run::run_into(&sc, &mut m).expect("run");
+    assert!(
+        m.samples.iter().any(|s| s.f_n > 0.0),
+        "{contact}: no impact"
+    );
+    -m.samples.last().expect("samples").rho_dot / 0.2
+}
+
+#[test]
+fn a_contact_restitution_gives_that_rebound() {
+    // A rotor without springs thrown at the wall: the linear spring-dashpot
+    // contact returns e times the impact speed.
+    for e in [0.6, 0.87] {
+        let r = thrown_rotor_rebound(&format!(
+            "law = \"switch\"\nmu_s = 0.0\nmu_k = 0.0\nrestitution = {e}"
+        ));
+        eprintln!("restitution {e}: rebound ratio {r:.5}");
+        assert!((r - e).abs() < 2e-3, "{r}");
     }
     // The rig: the contact's restitution on top of what the rod's higher
     // modes take from the rotor at an impact.

@@ -7,45 +7,13 @@
 //! impact, from the rod's higher modes, times `e`); a pair without a key
 //! keeps the rig's own loss.
 
-use drillsim::record::Memory;
-
 /// Every pair's key, the aluminium pair's left out.
 const KEYS: &str = "restitution_rubber_aluminium = 0.6\nrestitution_rubber_rubber = 0.45\n";
 
-/// A rotor without springs (K_r, K_t -> 0) of `pair` thrown radially at
+/// A rotor without springs of `pair` (with [`KEYS`]) thrown radially at
 /// the wall at 0.2 m/s: the rebound over the impact speed.
 fn rom_rebound(pair: &str) -> f64 {
-    let text = format!(
-        r#"schema = 1
-model = "rom.exact4"
-duration = 0.03
-[rig]
-table = "table-3.3"
-m_b = 0.0
-rho0 = 0.0
-k_r = 1e-9
-k_t = 1e-9
-[contact]
-law = "switch"
-pair = "{pair}"
-{KEYS}
-[drive]
-torque = 0.0
-[initial]
-rho = 0.0185
-rho_dot = 0.2
-[integrator]
-rtol = 1e-10
-atol = 1e-13
-[output]
-sample_rate = 10000.0
-"#
-    );
-    let sc = drillsim::run::load_text(&text, "<test>", "test").unwrap_or_else(|e| panic!("{e}"));
-    let mut m = Memory::default();
-    drillsim::run::run_into(&sc, &mut m).expect("run");
-    assert!(m.samples.iter().any(|s| s.f_n > 0.0), "{pair}: no impact");
-    -m.samples.last().expect("samples").rho_dot / 0.2
+    crate::mechanisms::thrown_rotor_rebound(&format!("law = \"switch\"\npair = \"{pair}\"\n{KEYS}"))
 }
 
 #[test]
